@@ -7,6 +7,14 @@ bimodal_library(synthetic
 bimodal_library(sim
   SOURCES sim/sample_model.cc
   DEPS bimodal::synthetic bimodal::map)
+# The simulator (issue 4): scene types and rendering, radio generation, and
+# the scenario generator behind the `simulate` command.
+bimodal_library(sim_render
+  SOURCES sim/scene.cc sim/render.cc sim/raycast.cc
+  DEPS bimodal::util bimodal::geometry bimodal::geodesy bimodal::camera opencv_core opencv_imgproc)
+bimodal_library(sim_radio
+  SOURCES sim/radio_sim.cc
+  DEPS bimodal::radio bimodal::tables bimodal::util)
 bimodal_executable(make-sample SOURCES make_sample.cc DEPS bimodal::sim CLI11::CLI11)
 
 # Benchmarks (Google Benchmark): kernels against baselines run side by side.

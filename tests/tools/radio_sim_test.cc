@@ -1,0 +1,2 @@
+#include <gtest/gtest.h>
+TEST(Placeholder, radio_sim_test) { SUCCEED(); }
