@@ -10,11 +10,17 @@ bimodal_library(sim
 # The simulator (issue 4): scene types and rendering, radio generation, and
 # the scenario generator behind the `simulate` command.
 bimodal_library(sim_render
-  SOURCES sim/scene.cc sim/render.cc sim/raycast.cc
+  SOURCES sim/scene.cc sim/render.cc sim/raycast.cc sim/landmarks.cc
   DEPS bimodal::util bimodal::geometry bimodal::geodesy bimodal::camera opencv_core opencv_imgproc)
 bimodal_library(sim_radio
   SOURCES sim/radio_sim.cc
   DEPS bimodal::radio bimodal::tables bimodal::util)
+bimodal_library(simulator
+  SOURCES sim/options.cc sim/textures.cc sim/city.cc sim/paths.cc sim/gps.cc sim/shots.cc
+          sim/simulate.cc
+  DEPS bimodal::sim_render bimodal::sim_radio bimodal::map bimodal::camera
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio)
+bimodal_executable(simulate SOURCES simulate.cc DEPS bimodal::simulator CLI11::CLI11)
 bimodal_executable(make-sample SOURCES make_sample.cc DEPS bimodal::sim CLI11::CLI11)
 
 # Benchmarks (Google Benchmark): kernels against baselines run side by side.

@@ -21,12 +21,12 @@ struct RenderOptions {
   double max_distance_m = 400.0;  // quads entirely further away are skipped
   double near_m = 0.05;           // near clipping plane
   // Photometric effects, applied in this order after distortion.
-  double exposure_gain = 1.0;     // multiplies linear intensity
-  double gamma = 1.0;             // output = 255 * (gain * input / 255)^(1/gamma)
-  double blur_sigma_px = 0.0;     // Gaussian (optics, defocus)
-  double motion_blur_px = 0.0;    // horizontal box blur length (camera motion)
-  double noise_sigma = 0.0;       // Gaussian sensor noise, grey levels (8-bit)
-  uint64_t noise_seed = 0;        // seeds the noise: same seed, same image
+  double exposure_gain = 1.0;   // multiplies linear intensity
+  double gamma = 1.0;           // output = 255 * (gain * input / 255)^(1/gamma)
+  double blur_sigma_px = 0.0;   // Gaussian (optics, defocus)
+  double motion_blur_px = 0.0;  // horizontal box blur length (camera motion)
+  double noise_sigma = 0.0;     // Gaussian sensor noise, grey levels (8-bit)
+  uint64_t noise_seed = 0;      // seeds the noise: same seed, same image
 };
 
 struct RenderedView {
@@ -44,8 +44,8 @@ RenderedView Render(const Scene& scene, const Camera& camera, const Rigid3d& cam
                     const std::vector<TexturedQuad>* extra_quads = nullptr);
 
 struct RayHit {
-  int quad = -1;        // as in RenderedView::surface
-  double distance = 0;  // along the ray, metres
+  int quad = -1;                                    // as in RenderedView::surface
+  double distance = 0;                              // along the ray, metres
   Eigen::Vector2d texel = Eigen::Vector2d::Zero();  // texture coordinate hit
 };
 

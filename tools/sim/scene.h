@@ -28,9 +28,11 @@ struct Texture {
   cv::Mat image;     // 8UC3 BGR
   cv::Mat alpha;     // 8UC1 (0 transparent, 255 opaque), or empty when fully opaque
   // Image pyramid for minification: levels[0] is `image`, each next level is
-  // cv::pyrDown of the previous (alpha_levels likewise when alpha is set).
-  // Filled by BuildMipmaps; the renderer maps level-k texel i back to level-0
-  // coordinate (i + 0.5) * 2^k - 0.5.
+  // the previous filtered by the binomial [1 3 3 1] / 8 and halved (not
+  // cv::pyrDown, whose odd kernel centres texel i on 2 i instead)
+  // (alpha_levels likewise when alpha is set). Filled by BuildMipmaps; the
+  // renderer maps level-k texel i back to level-0 coordinate
+  // (i + 0.5) * 2^k - 0.5.
   std::vector<cv::Mat> levels;
   std::vector<cv::Mat> alpha_levels;
 };
@@ -41,36 +43,36 @@ void BuildMipmaps(Texture& texture);
 enum class SurfaceKind : uint8_t {
   kFacade,
   kGround,
-  kCar,       // parked: part of the static scene the reference video sees
+  kCar,  // parked: part of the static scene the reference video sees
   kPole,
   kTree,
-  kPerson,    // occluder placed in query shots only
-  kVehicle,   // moving car: occluder placed in query shots only
+  kPerson,   // occluder placed in query shots only
+  kVehicle,  // moving car: occluder placed in query shots only
 };
 const char* SurfaceKindName(SurfaceKind kind);
 // Whether the kind is a transient occluder (people, moving vehicles).
 bool IsOccluder(SurfaceKind kind);
 
 struct TexturedQuad {
-  Eigen::Vector3d corner = Eigen::Vector3d::Zero();  // world point at texel (-0.5, -0.5)
-  Eigen::Vector3d u_axis = Eigen::Vector3d::UnitX();  // spans the texture width
-  Eigen::Vector3d v_axis = -Eigen::Vector3d::UnitZ(); // spans the texture height
+  Eigen::Vector3d corner = Eigen::Vector3d::Zero();    // world point at texel (-0.5, -0.5)
+  Eigen::Vector3d u_axis = Eigen::Vector3d::UnitX();   // spans the texture width
+  Eigen::Vector3d v_axis = -Eigen::Vector3d::UnitZ();  // spans the texture height
   int texture = 0;                                     // index into Scene::textures
   SurfaceKind kind = SurfaceKind::kFacade;
   int object_id = 0;  // quads of one object (a box, a facade) share an id
 
   // World point of texture coordinate (s, t) (texel centres at integers).
-  Eigen::Vector3d PointAtTexel(double s, double t, const Texture& texture) const {
-    return corner + (s + 0.5) / texture.image.cols * u_axis +
-           (t + 0.5) / texture.image.rows * v_axis;
+  Eigen::Vector3d PointAtTexel(double s, double t, const Texture& quad_texture) const {
+    return corner + (s + 0.5) / quad_texture.image.cols * u_axis +
+           (t + 0.5) / quad_texture.image.rows * v_axis;
   }
 };
 
 struct Scene {
-  Geodetic origin;                  // of the ENU frame
+  Geodetic origin;  // of the ENU frame
   std::vector<Texture> textures;
-  std::vector<TexturedQuad> quads;  // static: what the reference video sees
-  cv::Vec3b sky_bgr{235, 206, 170}; // background where no quad is hit
+  std::vector<TexturedQuad> quads;   // static: what the reference video sees
+  cv::Vec3b sky_bgr{235, 206, 170};  // background where no quad is hit
 };
 
 }  // namespace bimodal

@@ -1,1 +1,1 @@
-bimodal_test(radio_test LABEL unit SOURCES radio_placeholder_test.cc DEPS bimodal::radio)
+bimodal_test(radio_test LABEL unit SOURCES cell_test.cc propagation_test.cc DEPS bimodal::radio)
