@@ -31,4 +31,9 @@ if(BIMODAL_BUILD_BENCHMARKS)
   # tools/bench/p3p: the P3P solvers and absolute-pose RANSAC against OpenCV.
   bimodal_executable(p3p SOURCES bench/p3p_bench.cc bench/p3p_ransac_bench.cc
     DEPS bimodal::estimators bimodal::synthetic benchmark::benchmark opencv_calib3d)
+  # tools/bench/features: grid SIFT against plain OpenCV SIFT on a real image.
+  bimodal_executable(features_bench SOURCES bench/features_bench.cc
+    DEPS bimodal::features benchmark::benchmark opencv_features2d opencv_imgcodecs opencv_imgproc)
+  target_compile_definitions(features_bench PRIVATE
+    BIMODAL_DEFAULT_DATA_DIR="${BIMODAL_DATA_DIR}")
 endif()

@@ -9,6 +9,15 @@
 
 namespace bimodal {
 
+// SplitMix64's output step (Steele, Lea and Flood 2014): maps neighbouring
+// seeds (1, 2, 3, ...) to unrelated ones, for deriving one seed per purpose.
+inline uint64_t SplitMix64(uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
 class Random {
  public:
   explicit Random(uint64_t seed) : engine_(seed) {}

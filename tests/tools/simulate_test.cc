@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -94,6 +95,17 @@ TEST(SimulateOptionsTest, JsonRoundTripsAndRefusesUnknownFields) {
   expect_error([](SimulationOptions& o) { ApplyOverride("video.frames=\"x\"", o); },
                "video.frames");
   expect_error([](SimulationOptions& o) { ApplyOverride("video.frames", o); }, "video.frames");
+  expect_error([](SimulationOptions& o) { ApplyOverride(".frames=3", o); }, "empty field name");
+  expect_error([](SimulationOptions& o) { ApplyOverride("video..frames=3", o); },
+               "empty field name");
+  expect_error([](SimulationOptions& o) { ApplyOverride("video.frames=4294967298", o); },
+               "out of range");
+  expect_error(
+      [](SimulationOptions& o) {
+        ApplyOverride("video.gps_sigma_m=0", o);
+        o.Check();
+      },
+      "video.gps_sigma_m");
   expect_error(
       [](SimulationOptions& o) { ApplyScenarioJson(R"({"scene": {"blocks": 3}})", "s.json", o); },
       "scene.blocks");
@@ -258,8 +270,9 @@ TEST_F(SimulateTest, FramesVideoIntrinsicsAndTruthPosesAgree) {
 }
 
 TEST_F(SimulateTest, GeotagsAreTheTruePositionsPlusGpsNoise) {
-  // 1 Hz fixes on a walk of about 11 s at 1.4 m/s: every error is one draw of
-  // the 3 m (per axis) process; 5 sigma of the horizontal error is 21 m.
+  // 1 Hz fixes on a walk of about 57 s at 1.4 m/s, correlated over 10 s: too
+  // few independent errors for statistics (GpsErrorsTest checks those), so
+  // each error is bounded: 5 sigma of the 3 m per-axis error is 21 m.
   const GeotagTable geotags = ReadGeotagsFile(Path("geotags.csv"));
   EXPECT_EQ(geotags.key, GeotagKey::kFrame);
   ASSERT_EQ(static_cast<int>(geotags.records.size()), summary_->geotags);
@@ -352,6 +365,12 @@ TEST_F(SimulateTest, SameSeedSameBytesOtherSeedOtherScenario) {
     ASSERT_EQ(again.count(name), 1u) << name;
     EXPECT_TRUE(again.at(name) == contents) << name << " differs between runs with one seed";
   }
+  // One thread renders the same bytes as all of them.
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  Simulate(Tiny(), other.File("one-thread"));
+  cv::setNumThreads(threads);
+  EXPECT_TRUE(ReadTree(other.File("one-thread")) == first) << "differs on one thread";
   SimulationOptions options = Tiny();
   options.seed = 2;
   Simulate(options, other.File("seed2"));

@@ -158,6 +158,19 @@ class CityBuilder {
         add_tile(a + along * (w / 2 + t * length / tiles), along, length / tiles);
       }
     }
+    // Beneath it all, 1 cm lower (so no pixel is a tie with a street tile),
+    // one plane over the whole area and 100 m beyond: the gaps between
+    // buildings and the ground towards the horizon are never sky.
+    const Eigen::Vector2d low = city_.area_min - Eigen::Vector2d::Constant(100.0);
+    const Eigen::Vector2d size = city_.area_max - city_.area_min + Eigen::Vector2d::Constant(200.0);
+    TexturedQuad base;
+    base.corner = Lift(low, -0.01);
+    base.u_axis = Lift({size.x(), 0.0}, 0.0);
+    base.v_axis = Lift({0.0, size.y()}, 0.0);
+    base.texture = textures[0];
+    base.kind = SurfaceKind::kGround;
+    base.object_id = next_object_++;
+    city_.scene.quads.push_back(base);
   }
 
   void AddCar(const Eigen::Vector2d& centre, double heading) {
@@ -219,6 +232,8 @@ class CityBuilder {
       city_.area_min = city_.area_min.cwiseMin(block.min);
       city_.area_max = city_.area_max.cwiseMax(block.max);
       for (const BlockSide& side : StreetSides(block, options_.layout == "grid")) {
+        // One street (along y = 0): only the sides facing it are ever seen.
+        if (options_.layout == "street" && side.normal.y() * side.start.y() > 0) continue;
         AddBuildings(side);
       }
     }
@@ -232,6 +247,22 @@ class CityBuilder {
       AddBuildings({{-x, -y}, {-x, y}, {1, 0}});
       city_.area_min.x() = -x - kSideWallDepthM;
       city_.area_max.x() = x + kSideWallDepthM;
+    } else {
+      // The outer side of the perimeter streets is built up too, so that
+      // the video never looks out of the city onto empty ground.
+      Eigen::Vector2d low = city_.streets.nodes.front(), high = low;
+      for (const Eigen::Vector2d& node : city_.streets.nodes) {
+        low = low.cwiseMin(node), high = high.cwiseMax(node);
+      }
+      const double half = options_.street_width_m / 2;
+      low -= Eigen::Vector2d(half, half);
+      high += Eigen::Vector2d(half, half);
+      AddBuildings({low, {high.x(), low.y()}, {0, 1}});
+      AddBuildings({high, {low.x(), high.y()}, {0, -1}});
+      AddBuildings({{low.x(), high.y()}, low, {1, 0}});
+      AddBuildings({{high.x(), low.y()}, high, {-1, 0}});
+      city_.area_min = low - Eigen::Vector2d::Constant(kSideWallDepthM);
+      city_.area_max = high + Eigen::Vector2d::Constant(kSideWallDepthM);
     }
     AddGround();
     pole_texture_ = AddTexture(MakePoleTexture(random_));

@@ -1,6 +1,7 @@
 #include "tools/sim/options.h"
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
 #include <utility>
@@ -211,13 +212,21 @@ struct FromJson {
     } else if constexpr (std::is_integral_v<T>) {
       if (!j.is_number_integer()) Fail(field, "expected an integer");
       if constexpr (std::is_unsigned_v<T>) {
-        if (j.is_number_unsigned() || j.get<int64_t>() >= 0) {
-          value = j.get<T>();
-          return;
+        if (!j.is_number_unsigned() && j.get<int64_t>() < 0) {
+          Fail(field, "expected an integer >= 0");
         }
-        Fail(field, "expected an integer >= 0");
+        value = j.get<T>();  // uint64_t: every non-negative JSON integer fits
       } else {
-        value = j.get<T>();
+        // nlohmann keeps non-negative integers as unsigned.
+        const bool fits =
+            j.is_number_unsigned()
+                ? j.get<uint64_t>() <= static_cast<uint64_t>(std::numeric_limits<T>::max())
+                : j.get<int64_t>() >= std::numeric_limits<T>::min() &&
+                      j.get<int64_t>() <= std::numeric_limits<T>::max();
+        if (!fits) Fail(field, "integer out of range");
+        const auto wide =
+            j.is_number_unsigned() ? static_cast<int64_t>(j.get<uint64_t>()) : j.get<int64_t>();
+        value = static_cast<T>(wide);
       }
     } else if constexpr (std::is_floating_point_v<T>) {
       if (!j.is_number()) Fail(field, "expected a number");
@@ -282,16 +291,20 @@ void SimulationOptions::Check() const {
   CheckCamera(shots.camera, "shots.camera");
   CheckImaging(video.imaging, "video.imaging");
   CheckImaging(shots.imaging, "shots.imaging");
-  CheckOption(video.frames >= 2, "video.frames must be >= 2");
+  CheckOption(video.frames >= 2 && video.frames <= 99999,
+              "video.frames must be in [2, 99999] (frame_NNNNN.jpg)");
   CheckOption(video.speed_mps > 0, "video.speed_mps must be > 0");
   CheckOption(video.camera_height_m > 0, "video.camera_height_m must be > 0");
   CheckOption(video.lane_offset_m >= 0 && video.lane_offset_m < scene.street_width_m / 2,
               "video.lane_offset_m must be in [0, street_width_m / 2)");
-  CheckOption(video.gps_sigma_m >= 0 && video.gps_vertical_sigma_m >= 0,
-              "video.gps_sigma_m and gps_vertical_sigma_m must be >= 0");
+  // accuracy_m = 0 means "unknown" in geotag files: near-perfect GPS is 0.01.
+  CheckOption(video.gps_sigma_m > 0, "video.gps_sigma_m must be > 0 (accuracy_m of the geotags)");
+  CheckOption(video.gps_vertical_sigma_m >= 0, "video.gps_vertical_sigma_m must be >= 0");
   CheckOption(video.gps_correlation_s >= 0, "video.gps_correlation_s must be >= 0");
   CheckOption(video.gps_rate_hz > 0, "video.gps_rate_hz must be > 0");
   CheckOption(shots.count >= 0 && shots.per_track >= 0, "shots.count and per_track must be >= 0");
+  CheckOption(shots.count + static_cast<int64_t>(shots.per_track) * tracks.count <= 9999,
+              "shots.count + shots.per_track * tracks.count must be <= 9999 (shot_NNNN.jpg)");
   CheckOption(shots.occluded >= 0 && shots.occluded <= shots.count,
               "shots.occluded must be in [0, shots.count]");
   CheckOption(shots.lighting_share >= 0 && shots.lighting_share <= 1,
@@ -323,6 +336,7 @@ std::vector<std::string> PresetNames() { return {"sample", "city"}; }
 SimulationOptions PresetOptions(const std::string& name) {
   SimulationOptions options;  // the defaults are the sample
   options.radio.num_cells = 7;
+  options.radio.max_cells_per_report = 6;  // a GSM NMR: serving cell and 5 neighbours
   options.radio.area_margin_m = 600.0;
   if (name == "sample") return options;
   CheckOption(name == "city", "unknown preset \"" + name + "\" (known: sample, city)");
@@ -380,16 +394,17 @@ void ApplyOverride(const std::string& assignment, SimulationOptions& options) {
     value = text;  // a bare word is a string
   }
   // Build {"a": {"b": value}} from "a.b".
-  json tree = std::move(value);
-  size_t end = path.size();
-  while (true) {
-    const size_t dot = path.rfind('.', end - 1);
-    const size_t begin = dot == std::string::npos ? 0 : dot + 1;
-    const std::string key = path.substr(begin, end - begin);
-    if (key.empty()) throw ConfigError("--set " + assignment + ": empty field name");
-    tree = json::object({{key, std::move(tree)}});
+  std::vector<std::string> keys;
+  for (size_t begin = 0;;) {
+    const size_t dot = path.find('.', begin);
+    keys.push_back(path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin));
+    if (keys.back().empty()) throw ConfigError("--set " + assignment + ": empty field name");
     if (dot == std::string::npos) break;
-    end = dot;
+    begin = dot + 1;
+  }
+  json tree = std::move(value);
+  for (auto key = keys.rbegin(); key != keys.rend(); ++key) {
+    tree = json::object({{*key, std::move(tree)}});
   }
   ApplyScenarioJson(tree.dump(), "--set " + path, options);
 }

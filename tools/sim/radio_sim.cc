@@ -23,13 +23,10 @@ bool IsFinite(double value) { return std::isfinite(value); }
 // FormatShortest then writes with no more digits than the step has.
 double RoundToScale(double value, double scale) { return std::round(value * scale) / scale; }
 
-// SplitMix64 (Steele, Lea and Flood 2014): decorrelated seeds for the
-// fields' streams from one seed.
-uint64_t StreamSeed(uint64_t seed, uint64_t stream) {
-  uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+// Decorrelated seeds for the fields' streams from one seed (SplitMix64 of
+// the stream's point on the Weyl sequence).
+uint64_t FieldSeed(uint64_t seed, uint64_t stream) {
+  return SplitMix64(seed + 0x9e3779b97f4a7c15ULL * stream);
 }
 
 // The smallest n' >= n whose prime factors are 2, 3 and 5, sizes for which
@@ -254,7 +251,7 @@ std::vector<Eigen::Vector2d> PlaceSites(const RadioSimOptions& options, Random& 
     if (far_enough) sites.push_back(site);
   }
   CheckOption(sites.size() == static_cast<size_t>(options.num_cells),
-              "RadioSimOptions.min_site_spacing_m: " + std::to_string(options.num_cells) +
+              "radio.min_site_spacing_m: " + std::to_string(options.num_cells) +
                   " sites do not fit " + FormatShortest(options.min_site_spacing_m) +
                   " m apart in the area grown by area_margin_m");
   return sites;
@@ -279,53 +276,53 @@ void AppendOptional(std::string* out, const std::optional<double>& value) {
 }  // namespace
 
 void RadioSimOptions::Check() const {
-  CheckOption(num_cells >= 1, "RadioSimOptions.num_cells must be >= 1");
+  CheckOption(num_cells >= 1, "radio.num_cells must be >= 1");
   CheckOption(area_min_in_enu.allFinite() && area_max_in_enu.allFinite() &&
                   (area_max_in_enu.array() > area_min_in_enu.array()).all(),
-              "RadioSimOptions.area_max_in_enu must exceed area_min_in_enu (finite)");
+              "radio.area_max_in_enu must exceed area_min_in_enu (finite)");
   CheckOption(IsFinite(area_margin_m) && area_margin_m >= 0.0,
-              "RadioSimOptions.area_margin_m must be finite and >= 0");
+              "radio.area_margin_m must be finite and >= 0");
   CheckOption(IsFinite(min_site_spacing_m) && min_site_spacing_m >= 0.0,
-              "RadioSimOptions.min_site_spacing_m must be finite and >= 0");
+              "radio.min_site_spacing_m must be finite and >= 0");
   CheckOption(IsFinite(antenna_height_max_m) && antenna_height_min_m >= 0.0 &&
                   antenna_height_min_m <= antenna_height_max_m,
-              "RadioSimOptions.antenna_height_min_m must be in [0, antenna_height_max_m]");
-  CheckOption(IsFinite(ref_power_mean_dbm), "RadioSimOptions.ref_power_mean_dbm must be finite");
+              "radio.antenna_height_min_m must be in [0, antenna_height_max_m]");
+  CheckOption(IsFinite(ref_power_mean_dbm), "radio.ref_power_mean_dbm must be finite");
   CheckOption(IsFinite(ref_power_spread_db) && ref_power_spread_db >= 0.0,
-              "RadioSimOptions.ref_power_spread_db must be finite and >= 0");
+              "radio.ref_power_spread_db must be finite and >= 0");
   CheckOption(IsFinite(path_loss_exponent_mean) && path_loss_exponent_spread >= 0.0 &&
                   path_loss_exponent_mean - path_loss_exponent_spread > 0.0,
-              "RadioSimOptions.path_loss_exponent_mean - path_loss_exponent_spread must be > 0");
+              "radio.path_loss_exponent_mean - path_loss_exponent_spread must be > 0");
   CheckOption(IsFinite(shadowing_sigma_db) && shadowing_sigma_db >= 0.0,
-              "RadioSimOptions.shadowing_sigma_db must be finite and >= 0");
+              "radio.shadowing_sigma_db must be finite and >= 0");
   CheckOption(shadowing_correlation >= 0.0 && shadowing_correlation <= 1.0,
-              "RadioSimOptions.shadowing_correlation must be in [0, 1]");
+              "radio.shadowing_correlation must be in [0, 1]");
   CheckOption(IsFinite(decorrelation_distance_m) && decorrelation_distance_m > 0.0,
-              "RadioSimOptions.decorrelation_distance_m must be finite and > 0");
+              "radio.decorrelation_distance_m must be finite and > 0");
   // Coarser grids lose the exponential's short-range decay to interpolation.
   CheckOption(grid_spacing_per_decorrelation > 0.0 && grid_spacing_per_decorrelation <= 0.5,
-              "RadioSimOptions.grid_spacing_per_decorrelation must be in (0, 0.5]");
+              "radio.grid_spacing_per_decorrelation must be in (0, 0.5]");
   CheckOption(IsFinite(grid_padding_decorrelations) && grid_padding_decorrelations >= 0.0,
-              "RadioSimOptions.grid_padding_decorrelations must be finite and >= 0");
+              "radio.grid_padding_decorrelations must be finite and >= 0");
   const Eigen::Vector2d steps = MakeGridExtent(*this).steps;
   CheckOption(steps.prod() <= kMaxGridNodes,
-              "RadioSimOptions.grid_spacing_per_decorrelation: the shadowing grid over the area "
+              "radio.grid_spacing_per_decorrelation: the shadowing grid over the area "
               "would have " +
                   FormatShortest(steps.prod()) + " nodes, more than " +
                   FormatShortest(kMaxGridNodes) +
                   " (raise it or decorrelation_distance_m, or shrink the area or margin)");
   CheckOption(IsFinite(fading_sigma_db) && fading_sigma_db >= 0.0,
-              "RadioSimOptions.fading_sigma_db must be finite and >= 0");
+              "radio.fading_sigma_db must be finite and >= 0");
   CheckOption(IsFinite(quantization_step_db) && quantization_step_db >= 0.0,
-              "RadioSimOptions.quantization_step_db must be finite and >= 0");
+              "radio.quantization_step_db must be finite and >= 0");
   // Reports must stay readable: the reader refuses values outside kRssRangeDbm.
-  CheckOption(kRssRangeDbm.Contains(sensitivity_dbm) && kRssRangeDbm.Contains(saturation_dbm) &&
-                  sensitivity_dbm < saturation_dbm,
-              "RadioSimOptions.sensitivity_dbm must be below saturation_dbm, both in " +
-                  kRssRangeDbm.ToString());
-  CheckOption(max_cells_per_report >= 1, "RadioSimOptions.max_cells_per_report must be >= 1");
+  CheckOption(
+      kRssRangeDbm.Contains(sensitivity_dbm) && kRssRangeDbm.Contains(saturation_dbm) &&
+          sensitivity_dbm < saturation_dbm,
+      "radio.sensitivity_dbm must be below saturation_dbm, both in " + kRssRangeDbm.ToString());
+  CheckOption(max_cells_per_report >= 1, "radio.max_cells_per_report must be >= 1");
   CheckOption(IsFinite(receiver_height_m) && receiver_height_m >= 0.0,
-              "RadioSimOptions.receiver_height_m must be finite and >= 0");
+              "radio.receiver_height_m must be finite and >= 0");
 }
 
 CellLayout MakeCellLayout(const RadioSimOptions& options, const EnuFrame& frame, uint64_t seed) {
@@ -377,9 +374,9 @@ RadioSimulator::RadioSimulator(std::vector<RadioCell> cells,
   fields_->decorrelation_m = options_.decorrelation_distance_m;
   const std::vector<double> amplitudes =
       SpectralAmplitudes(fields_->grid, fields_->decorrelation_m);
-  fields_->common = SampleField(fields_->grid, amplitudes, StreamSeed(seed, 0));
+  fields_->common = SampleField(fields_->grid, amplitudes, FieldSeed(seed, 0));
   for (size_t i = 0; i < cells_.size(); ++i) {
-    fields_->own.push_back(SampleField(fields_->grid, amplitudes, StreamSeed(seed, i + 1)));
+    fields_->own.push_back(SampleField(fields_->grid, amplitudes, FieldSeed(seed, i + 1)));
   }
 }
 

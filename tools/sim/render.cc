@@ -26,6 +26,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "shared/util/error.h"
+#include "shared/util/random.h"
 
 namespace bimodal {
 namespace {
@@ -428,11 +429,7 @@ void ApplyMotionBlur(double length, cv::Mat* image) {
 // (Steele et al. 2014): cv::RNG's multiply-with-carry gives correlated
 // streams for neighbouring small seeds.
 void ApplyNoise(double sigma, uint64_t seed, cv::Mat* image) {
-  uint64_t state = seed + 0x9e3779b97f4a7c15ULL;
-  state = (state ^ (state >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  state = (state ^ (state >> 27)) * 0x94d049bb133111ebULL;
-  state ^= state >> 31;
-  cv::RNG rng(state);
+  cv::RNG rng(SplitMix64(seed));
   cv::Mat noise(image->size(), CV_32FC3);
   rng.fill(noise, cv::RNG::NORMAL, 0.0, sigma);
   cv::Mat noisy;

@@ -40,11 +40,6 @@ struct OccluderTextures {
 };
 OccluderTextures AddOccluderTextures(Scene& scene, Random& random);
 
-struct Occluders {
-  std::vector<TexturedQuad> quads;  // people and moving vehicles
-  double occluded_fraction = 0.0;   // of the image, from the final render
-};
-
 // People and cars placed between the camera and what it looks at, until the
 // fraction of the image they cover (measured on a quarter-size render) falls
 // in [occluded_fraction_min, occluded_fraction_max] (at most 20 tries; then

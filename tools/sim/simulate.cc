@@ -96,9 +96,12 @@ class StagingFolder {
 
   uint64_t Bytes() const {
     uint64_t bytes = 0;
-    for (const auto& entry : fs::recursive_directory_iterator(staging_)) {
-      if (entry.is_regular_file()) bytes += entry.file_size();
+    std::error_code error;
+    for (fs::recursive_directory_iterator it(staging_, error), end; !error && it != end;
+         it.increment(error)) {
+      if (it->is_regular_file(error)) bytes += it->file_size(error);
     }
+    if (error) throw IoError(staging_, "cannot list the output: " + error.message());
     return bytes;
   }
 
@@ -114,8 +117,13 @@ class StagingFolder {
     }
     fs::rename(staging_, target_, error);
     if (error) {
-      if (had_old) fs::rename(old, target_, error);
-      throw IoError(target_, "cannot rename the new output into place");
+      std::string message = "cannot rename the new output into place: " + error.message();
+      if (had_old) {
+        fs::rename(old, target_, error);
+        message +=
+            error ? "; the previous output is left at " + old : "; the previous output is kept";
+      }
+      throw IoError(target_, message);
     }
     committed_ = true;
     if (had_old) fs::remove_all(old, error);
@@ -190,9 +198,10 @@ class Simulator {
     summary_.quads = static_cast<int>(city_.scene.quads.size());
     landmarks_ = FacadeLandmarks(city_.scene, TruthLandmarkOptions());
     summary_.facades = city_.facades;
+    MakeRadioNetwork();  // first: its options may still fail on the city's real area
     WriteVideo();
     MakeShots();
-    MakeRadio();
+    MakeReports();
     WriteTables();
     WriteTruthModels();
     WriteFileAtomically(out_.Path("scenario.json"), OptionsToJson(options_));
@@ -255,6 +264,17 @@ class Simulator {
       }
     }
     writer.release();
+    if (video.write_video) CheckVideo(out_.Path("video.mp4"), route_.size());
+  }
+
+  // cv::VideoWriter reports no write errors: read the file back.
+  static void CheckVideo(const std::string& path, size_t frames) {
+    cv::VideoCapture capture(path, cv::CAP_FFMPEG);
+    const double count = capture.isOpened() ? capture.get(cv::CAP_PROP_FRAME_COUNT) : 0.0;
+    if (count != static_cast<double>(frames)) {
+      throw IoError(path, "the video holds " + FormatShortest(count) + " frames, not " +
+                              std::to_string(frames) + " (disk full?)");
+    }
   }
 
   static std::string FrameName(size_t k) {
@@ -364,24 +384,30 @@ class Simulator {
     summary_.tracks = tracks.count;
   }
 
-  void MakeRadio() {
+  // The cells over the city's area and their shadowing fields.
+  void MakeRadioNetwork() {
     RadioSimOptions radio = options_.radio;
     radio.area_min_in_enu = city_.area_min;
     radio.area_max_in_enu = city_.area_max;
-    const CellLayout layout = MakeCellLayout(radio, frame_, StreamSeed(options_.seed, kCellStream));
+    radio.Check();
+    cells_ = MakeCellLayout(radio, frame_, StreamSeed(options_.seed, kCellStream));
     LogDistanceOptions model_options;
     model_options.shadowing_sigma_db = radio.shadowing_sigma_db;
-    const RadioSimulator simulator(layout.cells, std::make_shared<LogDistanceModel>(model_options),
-                                   radio, StreamSeed(options_.seed, kShadowingStream));
+    radio_ = std::make_unique<RadioSimulator>(cells_.cells,
+                                              std::make_shared<LogDistanceModel>(model_options),
+                                              radio, StreamSeed(options_.seed, kShadowingStream));
+  }
+
+  void MakeReports() {
     Random random(StreamSeed(options_.seed, kReportStream));
     for (ReportTruth& truth : reports_) {
-      Report report = simulator.MakeReport(truth.report.report_id, truth.position, random);
+      Report report = radio_->MakeReport(truth.report.report_id, truth.position, random);
       report.track_id = truth.report.track_id;
       report.time_s = truth.report.time_s;
       truth.report = std::move(report);
     }
-    WriteCellsCsv(out_.Path("cells.csv"), layout.records);
-    summary_.cells = static_cast<int>(layout.records.size());
+    WriteCellsCsv(out_.Path("cells.csv"), cells_.records);
+    summary_.cells = static_cast<int>(cells_.records.size());
     summary_.reports = static_cast<int>(reports_.size());
   }
 
@@ -434,14 +460,14 @@ class Simulator {
     noise.correlation_s = video.gps_correlation_s;
     Random random(StreamSeed(options_.seed, kGpsStream));
     const std::vector<Eigen::Vector3d> errors = GpsErrors(times, noise, random);
-    std::string csv = "frame,time_s,lat,lon,alt,accuracy_m\n";
+    std::string csv = "frame,lat,lon,alt,accuracy_m\n";
     for (size_t i = 0; i < frames.size(); ++i) {
       const Eigen::Vector3d centre = CameraCenterInWorld(frame_poses_[frames[i]]) + errors[i];
       const Geodetic tag = frame_.ToGeodetic(centre);
       char alt[32];
       std::snprintf(alt, sizeof(alt), "%.2f", tag.alt_m);
-      csv += std::to_string(frames[i]) + "," + Text(times[i]) + "," + Degrees(tag.lat_deg) + "," +
-             Degrees(tag.lon_deg) + "," + alt + "," + Text(video.gps_sigma_m) + "\n";
+      csv += std::to_string(frames[i]) + "," + Degrees(tag.lat_deg) + "," + Degrees(tag.lon_deg) +
+             "," + alt + "," + Text(video.gps_sigma_m) + "\n";
     }
     WriteFileAtomically(out_.Path("geotags.csv"), csv);
     summary_.geotags = static_cast<int>(frames.size());
@@ -513,6 +539,8 @@ class Simulator {
   std::vector<RouteSample> route_;
   std::vector<Rigid3d> frame_poses_;
   std::vector<TruthLandmark> landmarks_;
+  CellLayout cells_;
+  std::unique_ptr<RadioSimulator> radio_;
   std::vector<std::vector<LandmarkObservation>> frame_observations_;
   std::vector<Shot> shots_;
   std::vector<ReportTruth> reports_;
@@ -522,13 +550,7 @@ class Simulator {
 }  // namespace
 
 uint64_t StreamSeed(uint64_t seed, uint64_t stream, uint64_t index) {
-  auto mix = [](uint64_t z) {
-    z += 0x9e3779b97f4a7c15ULL;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  };
-  return mix(mix(mix(seed) ^ stream) ^ index);
+  return SplitMix64(SplitMix64(SplitMix64(seed) ^ stream) ^ index);
 }
 
 SimulationSummary Simulate(const SimulationOptions& options, const std::string& folder,

@@ -5,7 +5,8 @@
 //   camera.yml             intrinsics of the reference video (OpenCV FileStorage)
 //   video.mp4              the reference video (MPEG-4 part 2, FFmpeg)
 //   frames/frame_NNNNN.jpg the same frames as an image folder
-//   geotags.csv            frame,time_s,lat,lon,alt,accuracy_m (GPS rate, noisy)
+//   geotags.csv            frame,lat,lon,alt,accuracy_m (GPS rate, noisy; accuracy_m
+//                          is the per-axis horizontal sigma)
 //   cells.csv              the base stations
 //   reports.csv            measurement reports of every shot and track (long format)
 //   shots.csv              image,report_id,track_id,time_s
