@@ -3,3 +3,6 @@ bimodal_test(import_colmap_test LABEL unit SOURCES import_colmap_test.cc
 bimodal_test(mapper_command_test LABEL unit SOURCES mapper_command_test.cc
   DEPS bimodal::sim nlohmann_json::nlohmann_json)
 add_dependencies(mapper_command_test mapper)
+bimodal_test(verify_realdata_test LABEL realdata SOURCES verify_realdata_test.cc
+  DEPS bimodal::mapper_lib opencv_imgcodecs)
+bimodal_test(verify_test LABEL unit SOURCES verify_test.cc DEPS bimodal::mapper_lib bimodal::synthetic)
