@@ -1,7 +1,8 @@
 # The mapper pipeline as a library (tools and tests call it as functions) and
 # a thin command.
 bimodal_library(mapper_lib
-  SOURCES build_info.cc export.cc import_colmap.cc verify.cc
-  DEPS bimodal::map bimodal::tables bimodal::features bimodal::estimators
-  PRIVATE_DEPS opencv_calib3d)
+  SOURCES build_info.cc export.cc frames.cc front_end.cc import_colmap.cc key_frames.cc
+          verify.cc
+  DEPS bimodal::map bimodal::tables bimodal::features bimodal::estimators opencv_videoio
+  PRIVATE_DEPS opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
 bimodal_executable(mapper SOURCES main.cc DEPS bimodal::mapper_lib CLI11::CLI11)

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "mapper/export.h"
+#include "mapper/front_end.h"
 #include "mapper/import_colmap.h"
 #include "shared/map/map_file.h"
 #include "shared/map/map_summary.h"
@@ -95,6 +96,48 @@ int Main(int argc, char** argv) {
   CLI::App* info = app.add_subcommand("info", "Print a JSON summary of a map on stdout");
   info->add_option("map", map_path, "Map file")->required();
 
+  FrontEndOptions front;
+  std::string match_output;
+  CLI::App* match = app.add_subcommand(
+      "match",
+      "The front end alone: frames -> grid SIFT -> the paper's key frames -> verified matches "
+      "between key frames (sequential and loop candidates); JSON on stdout or -o");
+  match->add_option("input", front.input, "Video file or folder of images (name order)")
+      ->required();
+  match->add_option("-o,--output", match_output, "JSON file to write (atomically)");
+  match->add_option("--intrinsics", front.intrinsics_path,
+                    "Intrinsics file (camera.yml): essential-matrix verification; without it, "
+                    "fundamental/homography");
+  match
+      ->add_option("--min-shared-last", front.key_frames.min_shared_last,
+                   "M: points the next key frame shares with the last one")
+      ->capture_default_str();
+  match
+      ->add_option("--min-shared-before", front.key_frames.min_shared_before,
+                   "N: points it shares with the key frame before that")
+      ->capture_default_str();
+  match
+      ->add_option("--patience", front.key_frames.patience,
+                   "Stop a key-frame search after this many failing frames (0: search to the end)")
+      ->capture_default_str();
+  match
+      ->add_option("--min-per-cell", front.features.min_per_cell,
+                   "SIFT features kept per grid cell where there is texture")
+      ->capture_default_str();
+  match->add_option("--grid", front.features.grid_rows, "Grid rows = columns (paper: 4)")
+      ->capture_default_str();
+  match->add_option("--max-features", front.features.max_features, "Features per frame at most")
+      ->capture_default_str();
+  match
+      ->add_option("--max-image-size", front.features.max_image_size,
+                   "Longest side for detection, pixels (0: full size)")
+      ->capture_default_str();
+  match
+      ->add_option("--loop-candidates", front.loop_candidates,
+                   "Per key frame, the others nearest by signature that are also matched")
+      ->capture_default_str();
+  match->add_option("--seed", front.verify.seed, "RANSAC seed")->capture_default_str();
+
   if (const auto done = ParseCommandLine(app, argc, argv)) return *done;
   return RunCommand("mapper", [&]() {
     flags.Apply();
@@ -103,6 +146,18 @@ int Main(int argc, char** argv) {
       return RunImport(import_options, import_output, import_exports);
     }
     if (*export_command) return RunExport(map_path, exports);
+    if (*match) {
+      front.features.grid_cols = front.features.grid_rows;
+      if (!match_output.empty()) CheckOutputFolder(match_output);
+      const std::string json = FrontEndToJson(RunFrontEnd(front));
+      if (match_output.empty()) {
+        std::cout << json;
+      } else {
+        WriteFileAtomically(match_output, json);
+        LogInfo() << "wrote " << match_output;
+      }
+      return static_cast<int>(kExitSuccess);
+    }
     std::cout << MapSummaryJson(ReadMap(map_path)) << "\n";
     return static_cast<int>(kExitSuccess);
   });

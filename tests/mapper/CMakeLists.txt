@@ -6,3 +6,8 @@ add_dependencies(mapper_command_test mapper)
 bimodal_test(verify_realdata_test LABEL realdata SOURCES verify_realdata_test.cc
   DEPS bimodal::mapper_lib opencv_imgcodecs)
 bimodal_test(verify_test LABEL unit SOURCES verify_test.cc DEPS bimodal::mapper_lib bimodal::synthetic)
+bimodal_test(key_frames_test LABEL unit SOURCES key_frames_test.cc
+  DEPS bimodal::mapper_lib bimodal::simulator)
+bimodal_test(front_end_test LABEL unit SOURCES front_end_test.cc
+  DEPS bimodal::mapper_lib bimodal::simulator nlohmann_json::nlohmann_json)
+add_dependencies(front_end_test mapper)

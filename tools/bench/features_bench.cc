@@ -5,7 +5,8 @@
 // for the baseline; grid SIFT gets max_image_size = 1536 and downscales
 // inside, as the mapper calls it).
 //
-// Counters: features (per image), ms_per_image. The data folder is
+// Time per image is the benchmark's own column (ms); counter: features per
+// image. The data folder is
 // $BIMODAL_DATA, else the CMake default; absent data is an error, not a skip.
 #include <cstdlib>
 #include <iostream>

@@ -1,0 +1,214 @@
+#include "mapper/front_end.h"
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include "mapper/frames.h"
+#include "shared/camera/intrinsics_io.h"
+#include "shared/util/error.h"
+#include "shared/util/log.h"
+#include "shared/util/progress.h"
+#include "shared/util/timer.h"
+
+namespace bimodal {
+namespace {
+
+struct FrameFeatures {
+  Features features;
+  std::vector<uint8_t> signature;
+};
+
+class PairMatcher {
+ public:
+  PairMatcher(const std::vector<FrameFeatures>& frames, const Camera* camera,
+              const FrontEndOptions& options)
+      : frames_(frames), camera_(camera), options_(options) {}
+
+  const VerifiedMatches& Verified(int a, int b) {
+    const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+    auto it = cache_.find(key);
+    if (it == cache_.end()) {
+      const Features& first = frames_[static_cast<size_t>(key.first)].features;
+      const Features& second = frames_[static_cast<size_t>(key.second)].features;
+      const std::vector<FeatureMatch> matches =
+          MatchDescriptors(first.descriptors, second.descriptors, options_.matching);
+      it = cache_
+               .emplace(key,
+                        VerifyMatches(first, second, matches, camera_, camera_, options_.verify))
+               .first;
+    }
+    return it->second;
+  }
+  int Shared(int a, int b) {
+    const VerifiedMatches& verified = Verified(a, b);
+    return verified.linked() ? static_cast<int>(verified.inliers.size()) : 0;
+  }
+
+ private:
+  const std::vector<FrameFeatures>& frames_;
+  const Camera* camera_;
+  const FrontEndOptions& options_;
+  std::map<std::pair<int, int>, VerifiedMatches> cache_;
+};
+
+}  // namespace
+
+void FrontEndOptions::Check() const {
+  features.Check();
+  signature.Check();
+  matching.Check();
+  verify.Check();
+  key_frames.Check();
+  CheckOption(sequential_neighbours >= 1, "sequential_neighbours must be >= 1");
+  CheckOption(loop_candidates >= 0, "loop_candidates must be >= 0");
+}
+
+FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
+  options.Check();
+  FrontEndResult result;
+  result.input = options.input;
+  Camera camera;
+  if (!options.intrinsics_path.empty()) camera = ReadIntrinsics(options.intrinsics_path);
+  result.calibrated = !options.intrinsics_path.empty();
+  FrameSource source(options.input);
+
+  Timer timer;
+  std::vector<FrameFeatures> frames;
+  const int cells = options.features.grid_rows * options.features.grid_cols;
+  {
+    Progress progress("features", static_cast<size_t>(std::max(0, source.ExpectedFrames())));
+    Frame frame;
+    while (source.Next(&frame)) {
+      if (result.calibrated &&
+          (frame.image.cols != camera.width || frame.image.rows != camera.height)) {
+        throw InputError(options.intrinsics_path, 0, "image_width",
+                         "intrinsics are for " + std::to_string(camera.width) + "x" +
+                             std::to_string(camera.height) + ", but " + frame.name + " is " +
+                             std::to_string(frame.image.cols) + "x" +
+                             std::to_string(frame.image.rows));
+      }
+      FrameFeatures f;
+      f.features = ExtractGridSift(frame.image, options.features);
+      f.signature = ComputeSignature(f.features, cells, options.signature);
+      result.frame_names.push_back(frame.name);
+      result.features_per_frame.push_back(static_cast<int>(f.features.keypoints.size()));
+      frames.push_back(std::move(f));
+      progress.Advance();
+    }
+  }
+  result.seconds_features = timer.ElapsedSeconds();
+  const int n = static_cast<int>(frames.size());
+  LogInfo() << "features of " << n << " frames in " << result.seconds_features << " s";
+
+  PairMatcher matcher(frames, result.calibrated ? &camera : nullptr, options);
+  const Timer key_timer;
+  result.key_frames = SelectKeyFrames(
+      n, [&](int a, int b) { return matcher.Shared(a, b); }, options.key_frames);
+  result.seconds_key_frames = key_timer.ElapsedSeconds();
+  result.key_of_frame.assign(static_cast<size_t>(n), 0);
+  for (size_t k = 0; k < result.key_frames.size(); ++k) {
+    const int from = result.key_frames[k].frame;
+    const int to = k + 1 < result.key_frames.size() ? result.key_frames[k + 1].frame : n;
+    for (int f = from; f < to; ++f)
+      result.key_of_frame[static_cast<size_t>(f)] = static_cast<int>(k);
+    LogInfo() << "key frame " << from << " (" << result.frame_names[static_cast<size_t>(from)]
+              << "): " << result.key_frames[k].reason;
+  }
+
+  // Pairs of key frames: sequential neighbours, then each key frame's
+  // nearest others by signature (loop candidates), each pair once.
+  const Timer match_timer;
+  const int keys = static_cast<int>(result.key_frames.size());
+  const auto frame_of = [&](int k) { return result.key_frames[static_cast<size_t>(k)].frame; };
+  std::set<std::pair<int, int>> done;
+  const auto add_pair = [&](int a, int b, const std::string& kind) {
+    const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+    if (!done.insert(key).second) return;
+    KeyFramePair pair;
+    pair.key1 = key.first;
+    pair.key2 = key.second;
+    pair.kind = kind;
+    pair.signature_distance =
+        SignatureDistance(frames[static_cast<size_t>(frame_of(key.first))].signature,
+                          frames[static_cast<size_t>(frame_of(key.second))].signature);
+    const VerifiedMatches& verified = matcher.Verified(frame_of(key.first), frame_of(key.second));
+    pair.matches = verified.candidates;
+    pair.inliers = static_cast<int>(verified.inliers.size());
+    pair.model = verified.model;
+    pair.reason = verified.reason;
+    result.pairs.push_back(pair);
+  };
+  Progress progress("key-frame pairs", static_cast<size_t>(keys));
+  for (int a = 0; a < keys; ++a) {
+    for (int b = a + 1; b <= std::min(keys - 1, a + options.sequential_neighbours); ++b) {
+      add_pair(a, b, "sequential");
+    }
+    std::vector<std::pair<int, int>> ranked;  // (distance, key)
+    for (int b = 0; b < keys; ++b) {
+      if (std::abs(b - a) <= options.sequential_neighbours) continue;
+      ranked.emplace_back(SignatureDistance(frames[static_cast<size_t>(frame_of(a))].signature,
+                                            frames[static_cast<size_t>(frame_of(b))].signature),
+                          b);
+    }
+    std::sort(ranked.begin(), ranked.end());
+    for (size_t r = 0; r < ranked.size() && r < static_cast<size_t>(options.loop_candidates); ++r) {
+      add_pair(a, ranked[r].second, "loop");
+    }
+    progress.Advance();
+  }
+  std::sort(result.pairs.begin(), result.pairs.end(), [](const auto& x, const auto& y) {
+    return std::make_pair(x.key1, x.key2) < std::make_pair(y.key1, y.key2);
+  });
+  result.seconds_matching = match_timer.ElapsedSeconds();
+  return result;
+}
+
+std::string FrontEndToJson(const FrontEndResult& result) {
+  using nlohmann::json;
+  json out;
+  out["input"] = result.input;
+  out["calibrated"] = result.calibrated;
+  out["frames"] = result.frame_names.size();
+  json key_frames = json::array();
+  for (const KeyFrameChoice& key : result.key_frames) {
+    json k;
+    k["frame"] = key.frame;
+    k["name"] = result.frame_names[static_cast<size_t>(key.frame)];
+    k["features"] = result.features_per_frame[static_cast<size_t>(key.frame)];
+    if (key.shared_last >= 0) k["shared_with_last"] = key.shared_last;
+    if (key.shared_before >= 0) k["shared_with_before"] = key.shared_before;
+    k["new_segment"] = key.new_segment;
+    k["reason"] = key.reason;
+    key_frames.push_back(k);
+  }
+  out["key_frames"] = key_frames;
+  out["key_of_frame"] = result.key_of_frame;
+  json pairs = json::array();
+  int linked = 0;
+  for (const KeyFramePair& pair : result.pairs) {
+    json p;
+    p["key1"] = pair.key1;
+    p["key2"] = pair.key2;
+    p["kind"] = pair.kind;
+    p["signature_distance"] = pair.signature_distance;
+    p["matches"] = pair.matches;
+    p["inliers"] = pair.inliers;
+    p["model"] = pair.model;
+    p["linked"] = pair.reason.empty();
+    if (!pair.reason.empty()) p["reason"] = pair.reason;
+    linked += pair.reason.empty() ? 1 : 0;
+    pairs.push_back(p);
+  }
+  out["pairs"] = pairs;
+  out["linked_pairs"] = linked;
+  out["seconds"] = {{"features", result.seconds_features},
+                    {"key_frames", result.seconds_key_frames},
+                    {"matching", result.seconds_matching}};
+  return out.dump(2) + "\n";
+}
+
+}  // namespace bimodal

@@ -1,0 +1,61 @@
+// The mapper's front end (issue 5): frames -> grid SIFT and retrieval
+// signatures -> the paper's key frames (shared points = verified matches)
+// -> matches between key frames, sequential neighbours and loop candidates
+// found by signature, each geometrically verified. Ready for reconstruction.
+//
+// Memory: the features of every frame are kept (about 0.5 MB per frame at
+// the default 4096), not the images.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "mapper/key_frames.h"
+#include "mapper/verify.h"
+#include "shared/features/grid_sift.h"
+#include "shared/features/matching.h"
+#include "shared/features/signature.h"
+
+namespace bimodal {
+
+struct FrontEndOptions {
+  std::string input;            // video file or image folder
+  std::string intrinsics_path;  // optional: calibrated (essential) verification
+  GridSiftOptions features;
+  SignatureOptions signature;
+  MatchOptions matching;
+  VerifyOptions verify;
+  KeyFrameOptions key_frames;
+  int sequential_neighbours = 2;  // key frame k is matched with k + 1 .. k + this
+  int loop_candidates = 3;        // and with this many others nearest by signature
+  void Check() const;
+};
+
+struct KeyFramePair {
+  int key1 = 0, key2 = 0;  // indices into key_frames, key1 < key2
+  std::string kind;        // "sequential" or "loop"
+  int signature_distance = 0;
+  int matches = 0;  // after ratio test and mutual check
+  int inliers = 0;  // verified
+  std::string model;
+  std::string reason;  // why not linked; empty when linked
+};
+
+struct FrontEndResult {
+  std::string input;
+  bool calibrated = false;
+  std::vector<std::string> frame_names;
+  std::vector<int> features_per_frame;
+  std::vector<KeyFrameChoice> key_frames;
+  std::vector<int> key_of_frame;  // per frame: the key frame (index) it follows
+  std::vector<KeyFramePair> pairs;
+  double seconds_features = 0, seconds_key_frames = 0, seconds_matching = 0;
+};
+
+// Throws IoError / InputError naming the input, ConfigError for options.
+FrontEndResult RunFrontEnd(const FrontEndOptions& options);
+
+// The result as JSON (see FORMATS-style description in the README).
+std::string FrontEndToJson(const FrontEndResult& result);
+
+}  // namespace bimodal

@@ -1,0 +1,49 @@
+// The paper's key-frame rule (3.1): the first frame is a key frame; the next
+// one is the frame furthest along that still shares at least M interest
+// points with the last key frame and at least N with the key frame before
+// it: the most camera motion that still matches, so that consecutive key
+// frames have both baseline and overlap.
+//
+// "Shares" is a count the caller supplies (the mapper: verified matches).
+// By default every later frame is tried, to the end of the sequence, so
+// that the next key frame really is the furthest that passes (a camera that
+// turns and looks back can pass again after failing for a while); that costs
+// one or two counts per frame per key frame. With `patience` > 0 the search
+// stops once that many frames in a row fail (cheaper on long videos; a
+// frame that would pass later is then missed).
+//
+// When no later frame passes, the next frame becomes the key frame anyway:
+// still linked when it shares M points with the last key frame (only N
+// failed), else starting a new segment (the N condition then restarts too),
+// so that a break in the video never stops the selection.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace bimodal {
+
+struct KeyFrameOptions {
+  int min_shared_last = 100;   // M
+  int min_shared_before = 30;  // N (no condition for the second key frame)
+  int patience = 0;            // 0: search to the end of the sequence
+  void Check() const;          // throws ConfigError naming the field
+};
+
+struct KeyFrameChoice {
+  int frame = 0;
+  int shared_last = -1;    // with the previous key frame (-1: first key frame)
+  int shared_before = -1;  // with the one before it (-1: none)
+  bool new_segment = false;
+  std::string reason;  // why this frame, for the log
+};
+
+// Key frames of frames 0 .. num_frames - 1, in order. `shared(a, b)` counts
+// the points frames a < b share; it is called only for pairs the rule needs
+// (each frame after a key frame against the last two key frames).
+std::vector<KeyFrameChoice> SelectKeyFrames(int num_frames,
+                                            const std::function<int(int, int)>& shared,
+                                            const KeyFrameOptions& options);
+
+}  // namespace bimodal

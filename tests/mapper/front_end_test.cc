@@ -1,0 +1,117 @@
+// The front end on a short simulated street (20 frames at 320 x 240), and
+// its refusals of bad input.
+#include "mapper/front_end.h"
+
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "shared/util/error.h"
+#include "tests/helpers/run_command.h"
+#include "tests/helpers/temp_dir.h"
+#include "tools/sim/options.h"
+#include "tools/sim/simulate.h"
+
+namespace bimodal {
+namespace {
+
+class FrontEndTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    temp_ = new testing::TempDir();
+    SimulationOptions options = PresetOptions("sample");
+    options.scene.block_length_m = 40.0;
+    options.video.frames = 20;
+    options.video.camera.width = 320;
+    options.video.camera.height = 240;
+    options.shots.count = 0;
+    options.shots.occluded = 0;
+    options.tracks.count = 0;
+    Simulate(options, temp_->File("street"));
+  }
+  static void TearDownTestSuite() { delete temp_; }
+  static std::string Path(const std::string& relative) { return temp_->File("street/" + relative); }
+  static testing::TempDir* temp_;
+};
+
+testing::TempDir* FrontEndTest::temp_ = nullptr;
+
+TEST_F(FrontEndTest, FolderAndVideoGiveKeyFramesAndLinkedPairs) {
+  for (const std::string input : {"frames", "video.mp4"}) {
+    FrontEndOptions options;
+    options.input = Path(input);
+    options.intrinsics_path = Path("camera.yml");
+    options.key_frames.min_shared_last = 60;
+    options.key_frames.min_shared_before = 20;
+    const FrontEndResult result = RunFrontEnd(options);
+    ASSERT_EQ(result.frame_names.size(), 20u) << input;
+    ASSERT_GE(result.key_frames.size(), 2u) << input;
+    EXPECT_EQ(result.key_frames.front().frame, 0);
+    for (size_t k = 1; k < result.key_frames.size(); ++k) {
+      const KeyFrameChoice& key = result.key_frames[k];
+      EXPECT_GT(key.frame, result.key_frames[k - 1].frame);
+      if (!key.new_segment) {
+        EXPECT_GE(key.shared_last, 60) << input;
+      }
+    }
+    // Consecutive key frames are linked except across a break (20 frames
+    // over 95 m: the U-turn at the street's end turns the camera by more
+    // than its field of view between two frames); each frame follows the
+    // last key frame at or before it.
+    int segments = 0;
+    for (const KeyFramePair& pair : result.pairs) {
+      if (pair.kind == "sequential" && pair.key2 == pair.key1 + 1) {
+        const bool starts_segment = result.key_frames[static_cast<size_t>(pair.key2)].new_segment;
+        segments += starts_segment ? 1 : 0;
+        EXPECT_EQ(pair.reason.empty(), !starts_segment) << input << " " << pair.reason;
+      }
+      EXPECT_EQ(pair.model, "essential");
+    }
+    EXPECT_LE(segments, 1) << input;
+    for (size_t f = 0; f < result.key_of_frame.size(); ++f) {
+      EXPECT_LE(result.key_frames[static_cast<size_t>(result.key_of_frame[f])].frame,
+                static_cast<int>(f));
+    }
+    const nlohmann::json json = nlohmann::json::parse(FrontEndToJson(result));
+    EXPECT_EQ(json["frames"], 20);
+    EXPECT_EQ(json["key_frames"].size(), result.key_frames.size());
+    EXPECT_EQ(json["key_frames"][0]["reason"], "first frame");
+  }
+}
+
+TEST_F(FrontEndTest, BadInputIsRefusedAndNothingIsWritten) {
+  FrontEndOptions options;
+  options.input = temp_->File("missing.mp4");
+  EXPECT_THROW(RunFrontEnd(options), IoError);
+  std::filesystem::create_directories(temp_->File("empty"));
+  options.input = temp_->File("empty");
+  EXPECT_THROW(RunFrontEnd(options), InputError);
+  testing::WriteTextFile(temp_->File("broken.mp4"), "not a video at all");
+  options.input = temp_->File("broken.mp4");
+  EXPECT_ANY_THROW(RunFrontEnd(options));
+  // Intrinsics for another image size.
+  testing::WriteTextFile(temp_->File("camera.yml"),
+                         "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+                         "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                         "   data: [ 500., 0., 319.5, 0., 500., 239.5, 0., 0., 1. ]\n");
+  options.input = Path("frames");
+  options.intrinsics_path = temp_->File("camera.yml");
+  EXPECT_THROW(RunFrontEnd(options), InputError);
+
+  // The command: exit codes, the input named, no output written.
+  const std::string out = temp_->File("out.json");
+  const testing::CommandResult missing =
+      testing::RunProjectCommand("mapper", "match " + temp_->File("missing.mp4") + " -o " + out);
+  EXPECT_EQ(missing.exit_code, 4) << missing.err;
+  EXPECT_NE(missing.err.find("missing.mp4"), std::string::npos) << missing.err;
+  const testing::CommandResult empty =
+      testing::RunProjectCommand("mapper", "match " + temp_->File("empty") + " -o " + out);
+  EXPECT_EQ(empty.exit_code, 3) << empty.err;
+  EXPECT_NE(empty.err.find("no images"), std::string::npos) << empty.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+}  // namespace
+}  // namespace bimodal
