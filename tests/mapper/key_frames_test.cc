@@ -57,7 +57,9 @@ TEST(KeyFramesTest, SampleKeyFramesFollowTheRule) {
   ASSERT_EQ(seen.size(), 150u);
   const int n = static_cast<int>(seen.size());
   const auto shared = [&](int a, int b) { return Shared(seen, a, b); };
-  for (const auto& [m, nn] : std::vector<std::pair<int, int>>{{20, 5}, {40, 10}, {80, 20}}) {
+  for (const std::pair<int, int>& thresholds :
+       std::vector<std::pair<int, int>>{{20, 5}, {40, 10}, {80, 20}}) {
+    const int m = thresholds.first, nn = thresholds.second;
     KeyFrameOptions options;
     options.min_shared_last = m;
     options.min_shared_before = nn;
