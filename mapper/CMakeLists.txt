@@ -1,7 +1,7 @@
 # The mapper pipeline as a library (tools and tests call it as functions) and
 # a thin command.
 bimodal_library(mapper_lib
-  SOURCES build_info.cc export.cc frames.cc front_end.cc import_colmap.cc key_frames.cc
+  SOURCES build_info.cc export.cc frame_geotags.cc frames.cc front_end.cc import_colmap.cc key_frames.cc
           verify.cc
   DEPS bimodal::map bimodal::tables bimodal::features bimodal::estimators opencv_videoio
   PRIVATE_DEPS opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)

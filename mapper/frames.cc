@@ -60,6 +60,7 @@ bool FrameSource::Next(Frame* frame) {
     if (frame->image.empty()) throw InputError(file, 0, "image", "cannot be decoded");
     frame->index = next_;
     frame->name = fs::path(file).filename().string();
+    frame->path = file;
     frame->time_s = next_;
     ++next_;
     return true;
@@ -73,6 +74,7 @@ bool FrameSource::Next(Frame* frame) {
   frame->image = image;
   frame->index = next_;
   frame->name = "frame-" + std::to_string(next_);
+  frame->path.clear();
   frame->time_s = time_ms / 1000.0;
   ++next_;
   return true;

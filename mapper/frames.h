@@ -15,6 +15,7 @@ namespace bimodal {
 struct Frame {
   int index = 0;        // 0-based, in sequence order
   std::string name;     // image file name, or "frame-<index>" for a video
+  std::string path;     // folder: the image file; video: empty
   double time_s = 0.0;  // video: its timestamp; folder: the index (no time known)
   cv::Mat image;        // 8-bit BGR
 };

@@ -7,7 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mapper/frame_geotags.h"
 #include "mapper/frames.h"
+#include "shared/camera/exif.h"
 #include "shared/camera/intrinsics_io.h"
 #include "shared/util/error.h"
 #include "shared/util/log.h"
@@ -55,6 +57,24 @@ class PairMatcher {
   std::map<std::pair<int, int>, VerifiedMatches> cache_;
 };
 
+// The intrinsics file's camera; else the first image's EXIF; else the
+// field-of-view default.
+Camera ChooseCamera(const std::optional<Camera>& file_camera, const Frame& first) {
+  if (file_camera) return *file_camera;
+  if (!first.path.empty()) {
+    if (std::optional<Camera> camera = CameraFromExif(ReadExif(first.path))) return *camera;
+  }
+  LogWarning() << "no intrinsics file and no EXIF focal length: a 60-degree field of view is "
+                  "assumed; verification is uncalibrated";
+  return DefaultCamera(first.image.cols, first.image.rows);
+}
+
+std::optional<Geotag> ExifGeotag(const std::string& path) {
+  const ExifInfo exif = ReadExif(path);
+  if (!exif.gps_lat_deg || !exif.gps_lon_deg) return std::nullopt;
+  return Geotag{{*exif.gps_lat_deg, *exif.gps_lon_deg, exif.gps_alt_m.value_or(0.0)}, 0.0, false};
+}
+
 }  // namespace
 
 void FrontEndOptions::Check() const {
@@ -71,10 +91,13 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
   options.Check();
   FrontEndResult result;
   result.input = options.input;
-  Camera camera;
-  if (!options.intrinsics_path.empty()) camera = ReadIntrinsics(options.intrinsics_path);
-  result.calibrated = !options.intrinsics_path.empty();
+  std::optional<Camera> file_camera;
+  if (!options.intrinsics_path.empty()) file_camera = ReadIntrinsics(options.intrinsics_path);
+  std::optional<GeotagTable> geotag_table;
+  if (!options.geotags_path.empty()) geotag_table = ReadGeotagsFile(options.geotags_path);
   FrameSource source(options.input);
+  std::vector<FrameStamp> stamps;
+  std::vector<std::optional<Geotag>> exif_geotags;
 
   Timer timer;
   std::vector<FrameFeatures> frames;
@@ -83,9 +106,10 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     Progress progress("features", static_cast<size_t>(std::max(0, source.ExpectedFrames())));
     Frame frame;
     while (source.Next(&frame)) {
-      if (result.calibrated &&
-          (frame.image.cols != camera.width || frame.image.rows != camera.height)) {
-        throw InputError(options.intrinsics_path, 0, "image_width",
+      if (frame.index == 0) result.camera = ChooseCamera(file_camera, frame);
+      const Camera& camera = result.camera;
+      if (frame.image.cols != camera.width || frame.image.rows != camera.height) {
+        throw InputError(file_camera ? options.intrinsics_path : frame.name, 0, "image_width",
                          "intrinsics are for " + std::to_string(camera.width) + "x" +
                              std::to_string(camera.height) + ", but " + frame.name + " is " +
                              std::to_string(frame.image.cols) + "x" +
@@ -95,6 +119,8 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
       f.features = ExtractGridSift(frame.image, options.features);
       f.signature = ComputeSignature(f.features, cells, options.signature);
       result.frame_names.push_back(frame.name);
+      stamps.push_back({frame.index, frame.name, frame.time_s, source.is_video()});
+      if (!geotag_table && !frame.path.empty()) exif_geotags.push_back(ExifGeotag(frame.path));
       result.features_per_frame.push_back(static_cast<int>(f.features.keypoints.size()));
       frames.push_back(std::move(f));
       progress.Advance();
@@ -102,9 +128,21 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
   }
   result.seconds_features = timer.ElapsedSeconds();
   const int n = static_cast<int>(frames.size());
-  LogInfo() << "features of " << n << " frames in " << result.seconds_features << " s";
+  LogInfo() << "features of " << n << " frames in " << result.seconds_features << " s; camera from "
+            << IntrinsicsSourceName(result.camera.source);
+  result.calibrated = result.camera.source != IntrinsicsSource::kDefault;
+  if (geotag_table) {
+    result.geotags = GeotagFrames(*geotag_table, stamps);
+    result.geotag_source = options.geotags_path;
+  } else if (std::any_of(exif_geotags.begin(), exif_geotags.end(),
+                         [](const auto& tag) { return tag.has_value(); })) {
+    result.geotags = exif_geotags;
+    result.geotag_source = "exif";
+  } else {
+    result.geotags.assign(static_cast<size_t>(n), std::nullopt);
+  }
 
-  PairMatcher matcher(frames, result.calibrated ? &camera : nullptr, options);
+  PairMatcher matcher(frames, result.calibrated ? &result.camera : nullptr, options);
   const Timer key_timer;
   result.key_frames = SelectKeyFrames(
       n, [&](int a, int b) { return matcher.Shared(a, b); }, options.key_frames);
@@ -172,6 +210,18 @@ std::string FrontEndToJson(const FrontEndResult& result) {
   json out;
   out["input"] = result.input;
   out["calibrated"] = result.calibrated;
+  const Camera& camera = result.camera;
+  out["camera"] = {{"source", IntrinsicsSourceName(camera.source)},
+                   {"width", camera.width},
+                   {"height", camera.height},
+                   {"fx", camera.fx},
+                   {"fy", camera.fy},
+                   {"cx", camera.cx},
+                   {"cy", camera.cy},
+                   {"distortion", camera.distortion}};
+  out["geotags"] = result.geotag_source;
+  out["geotagged_frames"] = std::count_if(result.geotags.begin(), result.geotags.end(),
+                                          [](const auto& tag) { return tag.has_value(); });
   out["frames"] = result.frame_names.size();
   json key_frames = json::array();
   for (const KeyFrameChoice& key : result.key_frames) {
@@ -182,6 +232,13 @@ std::string FrontEndToJson(const FrontEndResult& result) {
     if (key.shared_last >= 0) k["shared_with_last"] = key.shared_last;
     if (key.shared_before >= 0) k["shared_with_before"] = key.shared_before;
     k["new_segment"] = key.new_segment;
+    if (const auto& tag = result.geotags[static_cast<size_t>(key.frame)]) {
+      k["geotag"] = {{"lat", tag->position.lat_deg},
+                     {"lon", tag->position.lon_deg},
+                     {"alt", tag->position.alt_m},
+                     {"accuracy_m", tag->accuracy_m},
+                     {"interpolated", tag->interpolated}};
+    }
     k["reason"] = key.reason;
     key_frames.push_back(k);
   }

@@ -7,6 +7,7 @@
 // the default 4096), not the images.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,12 +16,19 @@
 #include "shared/features/grid_sift.h"
 #include "shared/features/matching.h"
 #include "shared/features/signature.h"
+#include "shared/map/map.h"
 
 namespace bimodal {
 
 struct FrontEndOptions {
-  std::string input;            // video file or image folder
-  std::string intrinsics_path;  // optional: calibrated (essential) verification
+  std::string input;  // video file or image folder
+  // Intrinsics: this file; else the first image's EXIF (focal length); else
+  // a 60-degree field-of-view default, flagged, with uncalibrated
+  // (fundamental / homography) verification.
+  std::string intrinsics_path;
+  // Geotags: this CSV (by image, frame or video time, interpolated between
+  // tags); else, for an image folder, each image's EXIF GPS.
+  std::string geotags_path;
   GridSiftOptions features;
   SignatureOptions signature;
   MatchOptions matching;
@@ -44,6 +52,9 @@ struct KeyFramePair {
 struct FrontEndResult {
   std::string input;
   bool calibrated = false;
+  Camera camera;              // the one verification used (source: file, EXIF or default)
+  std::string geotag_source;  // the CSV, "exif", or "" (none)
+  std::vector<std::optional<Geotag>> geotags;  // per frame
   std::vector<std::string> frame_names;
   std::vector<int> features_per_frame;
   std::vector<KeyFrameChoice> key_frames;

@@ -108,6 +108,9 @@ int Main(int argc, char** argv) {
   match->add_option("--intrinsics", front.intrinsics_path,
                     "Intrinsics file (camera.yml): essential-matrix verification; without it, "
                     "fundamental/homography");
+  match->add_option("--geotags", front.geotags_path,
+                    "Geotags CSV (image, frame or time_s key; interpolated between tags); "
+                    "without it, an image folder's EXIF GPS");
   match
       ->add_option("--min-shared-last", front.key_frames.min_shared_last,
                    "M: points the next key frame shares with the last one")

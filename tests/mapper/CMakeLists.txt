@@ -11,3 +11,6 @@ bimodal_test(key_frames_test LABEL unit SOURCES key_frames_test.cc
 bimodal_test(front_end_test LABEL unit SOURCES front_end_test.cc
   DEPS bimodal::mapper_lib bimodal::simulator nlohmann_json::nlohmann_json)
 add_dependencies(front_end_test mapper)
+bimodal_test(frame_geotags_test LABEL unit SOURCES frame_geotags_test.cc DEPS bimodal::mapper_lib)
+bimodal_test(front_end_realdata_test LABEL realdata SOURCES front_end_realdata_test.cc
+  DEPS bimodal::mapper_lib)

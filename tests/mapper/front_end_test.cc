@@ -2,6 +2,7 @@
 // its refusals of bad input.
 #include "mapper/front_end.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -74,7 +75,21 @@ TEST_F(FrontEndTest, FolderAndVideoGiveKeyFramesAndLinkedPairs) {
       EXPECT_LE(result.key_frames[static_cast<size_t>(result.key_of_frame[f])].frame,
                 static_cast<int>(f));
     }
-    const nlohmann::json json = nlohmann::json::parse(FrontEndToJson(result));
+    // Geotags at 1 Hz, keyed by frame: every frame from the first tag to the
+    // last has one, the others interpolated.
+    EXPECT_TRUE(result.geotags.empty() ||
+                std::none_of(result.geotags.begin(), result.geotags.end(),
+                             [](const auto& tag) { return tag.has_value(); }));
+    options.geotags_path = Path("geotags.csv");
+    const FrontEndResult tagged = RunFrontEnd(options);
+    EXPECT_EQ(tagged.geotag_source, Path("geotags.csv"));
+    int with_tag = 0;
+    for (const auto& tag : tagged.geotags) with_tag += tag.has_value() ? 1 : 0;
+    EXPECT_GE(with_tag, 18) << input;
+    ASSERT_TRUE(tagged.geotags[0].has_value());
+    EXPECT_FALSE(tagged.geotags[0]->interpolated);
+    const nlohmann::json json = nlohmann::json::parse(FrontEndToJson(tagged));
+    EXPECT_TRUE(json["key_frames"][0].contains("geotag"));
     EXPECT_EQ(json["frames"], 20);
     EXPECT_EQ(json["key_frames"].size(), result.key_frames.size());
     EXPECT_EQ(json["key_frames"][0]["reason"], "first frame");
@@ -100,6 +115,12 @@ TEST_F(FrontEndTest, BadInputIsRefusedAndNothingIsWritten) {
   options.intrinsics_path = temp_->File("camera.yml");
   EXPECT_THROW(RunFrontEnd(options), InputError);
 
+  // Geotags that name no frame of the input.
+  testing::WriteTextFile(temp_->File("far.csv"), "frame,lat,lon\n500,43.47,-80.54\n");
+  options.intrinsics_path.clear();
+  options.geotags_path = temp_->File("far.csv");
+  EXPECT_THROW(RunFrontEnd(options), InputError);
+
   // The command: exit codes, the input named, no output written.
   const std::string out = temp_->File("out.json");
   const testing::CommandResult missing =
@@ -110,6 +131,10 @@ TEST_F(FrontEndTest, BadInputIsRefusedAndNothingIsWritten) {
       testing::RunProjectCommand("mapper", "match " + temp_->File("empty") + " -o " + out);
   EXPECT_EQ(empty.exit_code, 3) << empty.err;
   EXPECT_NE(empty.err.find("no images"), std::string::npos) << empty.err;
+  const testing::CommandResult far = testing::RunProjectCommand(
+      "mapper", "match " + Path("frames") + " --geotags " + temp_->File("far.csv") + " -o " + out);
+  EXPECT_EQ(far.exit_code, 3) << far.err;
+  EXPECT_NE(far.err.find("far.csv"), std::string::npos) << far.err;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
