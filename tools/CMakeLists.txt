@@ -17,9 +17,9 @@ bimodal_library(sim_radio
   DEPS bimodal::radio bimodal::tables bimodal::util)
 bimodal_library(simulator
   SOURCES sim/options.cc sim/textures.cc sim/city.cc sim/paths.cc sim/gps.cc sim/shots.cc
-          sim/simulate.cc
+          sim/simulate.cc sim/exif_writer.cc
   DEPS bimodal::sim_render bimodal::sim_radio bimodal::map bimodal::camera
-  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio PkgConfig::EXIV2)
 bimodal_executable(simulate SOURCES simulate.cc DEPS bimodal::simulator CLI11::CLI11)
 bimodal_executable(make-sample SOURCES make_sample.cc DEPS bimodal::sim CLI11::CLI11)
 

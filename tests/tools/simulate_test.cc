@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "shared/camera/exif.h"
 #include "shared/camera/intrinsics_io.h"
 #include "shared/geodesy/geodesy.h"
 #include "shared/map/colmap_io.h"
@@ -346,6 +347,11 @@ TEST_F(SimulateTest, ShotsReportsCellsAndTruthLinkUp) {
     ASSERT_FALSE(image.empty()) << shots[i].image_path;
     EXPECT_EQ(image.cols, 320);
     const Camera& camera = shot_truth.FindCamera(pose.camera_id)->camera;
+    // The phone's EXIF gives the shot's own (zoomed) focal length: f_mm is
+    // rounded to 1 um of 1.4 um pixels, under 0.1% here.
+    const std::optional<Camera> from_exif = CameraFromExif(ReadExif(shots[i].image_path));
+    ASSERT_TRUE(from_exif.has_value()) << shots[i].image_path;
+    EXPECT_NEAR(from_exif->fx, camera.fx, 1e-3 * camera.fx);
     EXPECT_GE(camera.fx, MakeCamera(options.shots.camera).fx - 1e-9);  // zoomed in, never out
     EXPECT_LE(camera.fx, options.shots.zoom_max * MakeCamera(options.shots.camera).fx + 1e-9);
     if (occlusion[i].occluded_fraction > 0.0) ++occluded;

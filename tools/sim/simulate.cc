@@ -26,6 +26,7 @@
 #include "shared/util/progress.h"
 #include "shared/util/timer.h"
 #include "tools/sim/city.h"
+#include "tools/sim/exif_writer.h"
 #include "tools/sim/gps.h"
 #include "tools/sim/landmarks.h"
 #include "tools/sim/paths.h"
@@ -135,11 +136,14 @@ class StagingFolder {
   bool committed_ = false;
 };
 
-void WriteJpeg(const std::string& path, const cv::Mat& image, int quality) {
+// A JPEG; with `camera`, carrying the EXIF a phone writes (exif_writer.h).
+void WriteJpeg(const std::string& path, const cv::Mat& image, int quality,
+               const Camera* camera = nullptr) {
   std::vector<uchar> bytes;
   if (!cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, quality})) {
     throw IoError(path, "cannot encode JPEG");
   }
+  if (camera != nullptr) bytes = WithCameraExif(bytes, *camera, path);
   WriteFileAtomically(path,
                       std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
@@ -304,7 +308,7 @@ class Simulator {
     const RenderedView view =
         Render(city_.scene, shot.pose.camera, shot.pose.cam_from_world, imaging, &occluders);
     shot.occluded_fraction = OccludedFraction(view, static_cast<int>(city_.scene.quads.size()));
-    WriteJpeg(out_.Path(shot.image), view.image, options.imaging.jpeg_quality);
+    WriteJpeg(out_.Path(shot.image), view.image, options.imaging.jpeg_quality, &shot.pose.camera);
   }
 
   void MakeShots() {

@@ -10,7 +10,8 @@
 //   cells.csv              the base stations
 //   reports.csv            measurement reports of every shot and track (long format)
 //   shots.csv              image,report_id,track_id,time_s
-//   shots/shot_NNNN.jpg    query shots (phone photos)
+//   shots/shot_NNNN.jpg    query shots (phone photos, with EXIF FocalLength and
+//                          focal-plane resolution: each shot's zoomed focal length)
 //   shots/camera.yml       the phone camera at zoom 1
 //   truth/truth.csv        report_id,lat,lon,track_id,time_s: where each report was sent
 //   truth/occlusion.csv    image,occluded_fraction of every shot
