@@ -1,22 +1,18 @@
 #include "shared/features/matching.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <vector>
 
-#include <opencv2/core.hpp>
-#include <opencv2/features2d.hpp>
+#include <Eigen/Core>
 
 #include "shared/util/error.h"
 
 namespace bimodal {
 namespace {
 
-cv::Mat AsFloat(const DescriptorMatrix& descriptors) {
-  const cv::Mat bytes(static_cast<int>(descriptors.rows()), static_cast<int>(descriptors.cols()),
-                      CV_8U, const_cast<uint8_t*>(descriptors.data()));
-  cv::Mat floats;
-  bytes.convertTo(floats, CV_32F);
-  return floats;
-}
+using FloatMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 }  // namespace
 
@@ -33,23 +29,55 @@ std::vector<FeatureMatch> MatchDescriptors(const DescriptorMatrix& descriptors1,
               "descriptors of different lengths cannot be matched");
   std::vector<FeatureMatch> matches;
   if (descriptors1.rows() == 0 || descriptors2.rows() < 2) return matches;
-  const cv::Mat a = AsFloat(descriptors1), b = AsFloat(descriptors2);
-  cv::BFMatcher matcher(cv::NORM_L2);
-  std::vector<std::vector<cv::DMatch>> forward;
-  matcher.knnMatch(a, b, forward, 2);
-  std::vector<int> backward;  // nearest in the first set of each second-set row
-  if (options.mutual) {
-    std::vector<cv::DMatch> reverse;
-    matcher.match(b, a, reverse);
-    backward.assign(static_cast<size_t>(b.rows), -1);
-    for (const cv::DMatch& m : reverse) backward[static_cast<size_t>(m.queryIdx)] = m.trainIdx;
+  const FloatMatrix a = descriptors1.cast<float>(), b = descriptors2.cast<float>();
+  const auto n1 = static_cast<int>(a.rows()), n2 = static_cast<int>(b.rows());
+  // Squared distances |a|^2 + |b|^2 - 2 a.b, a block of rows at a time (one
+  // GEMM each, bounded memory): every row's two nearest and every column's
+  // nearest, i.e. both directions of the mutual check from one product.
+  const Eigen::VectorXf norms1 = a.rowwise().squaredNorm();
+  const Eigen::VectorXf norms2 = b.rowwise().squaredNorm();
+  const float* n2_data = norms2.data();
+  std::vector<int> best(static_cast<size_t>(n1), -1);
+  std::vector<float> best_d2(static_cast<size_t>(n1)), second_d2(static_cast<size_t>(n1));
+  std::vector<int> column_best(static_cast<size_t>(n2), -1);
+  std::vector<float> column_d2(static_cast<size_t>(n2), std::numeric_limits<float>::infinity());
+  constexpr int kBlock = 512;
+  FloatMatrix products;
+  for (int r0 = 0; r0 < n1; r0 += kBlock) {
+    const int r1 = std::min(n1, r0 + kBlock);
+    products.noalias() = -2.0f * a.middleRows(r0, r1 - r0) * b.transpose();
+    for (int r = r0; r < r1; ++r) {
+      const float* row = products.row(r - r0).data();
+      const float n1_r = norms1[r];
+      float d_best = std::numeric_limits<float>::infinity(), d_second = d_best;
+      int j_best = -1;
+      for (int j = 0; j < n2; ++j) {
+        const float d2 = std::max(0.0f, row[j] + n1_r + n2_data[j]);
+        if (d2 < d_best) {
+          d_second = d_best;
+          d_best = d2;
+          j_best = j;
+        } else if (d2 < d_second) {
+          d_second = d2;
+        }
+        if (d2 < column_d2[static_cast<size_t>(j)]) {
+          column_d2[static_cast<size_t>(j)] = d2;
+          column_best[static_cast<size_t>(j)] = r;
+        }
+      }
+      best[static_cast<size_t>(r)] = j_best;
+      best_d2[static_cast<size_t>(r)] = d_best;
+      second_d2[static_cast<size_t>(r)] = d_second;
+    }
   }
-  for (const std::vector<cv::DMatch>& pair : forward) {
-    if (pair.size() < 2) continue;
-    const cv::DMatch& best = pair[0];
-    if (!(best.distance < options.ratio * pair[1].distance)) continue;
-    if (options.mutual && backward[static_cast<size_t>(best.trainIdx)] != best.queryIdx) continue;
-    matches.push_back({best.queryIdx, best.trainIdx, best.distance});
+  const auto ratio2 = static_cast<float>(options.ratio * options.ratio);
+  for (int r = 0; r < n1; ++r) {
+    const int j = best[static_cast<size_t>(r)];
+    if (j < 0 || !(best_d2[static_cast<size_t>(r)] < ratio2 * second_d2[static_cast<size_t>(r)])) {
+      continue;
+    }
+    if (options.mutual && column_best[static_cast<size_t>(j)] != r) continue;
+    matches.push_back({r, j, std::sqrt(best_d2[static_cast<size_t>(r)])});
   }
   return matches;
 }

@@ -1,7 +1,9 @@
 // Descriptor matching between two sets of features: nearest neighbours by
-// Euclidean distance (exhaustive, OpenCV's BFMatcher), Lowe's ratio test,
-// and the mutual check (each match is also the other side's nearest). The
-// mapper's frame matching and the localizer's 2D-3D matching both use it.
+// Euclidean distance (exhaustive: squared distances from one matrix product
+// per block of rows, so both directions of the mutual check cost one pass),
+// Lowe's ratio test, and the mutual check (each match is also the other
+// side's nearest). The mapper's frame matching and the localizer's 2D-3D
+// matching both use it.
 #pragma once
 
 #include <vector>

@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <iostream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/features2d.hpp>
@@ -18,22 +20,25 @@
 #include <opencv2/imgproc.hpp>
 
 #include "shared/features/grid_sift.h"
+#include "shared/features/matching.h"
 
 namespace bimodal {
 namespace {
 
+cv::Mat ReadFountain(const std::string& name) {
+  const char* root = std::getenv("BIMODAL_DATA");
+  const std::string path =
+      std::string(root ? root : BIMODAL_DEFAULT_DATA_DIR) + "/vision/fountain-P11/images/" + name;
+  cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (image.empty()) {
+    std::cerr << "features_bench: cannot read " << path << " (set BIMODAL_DATA)\n";
+    std::exit(4);
+  }
+  return image;
+}
+
 const cv::Mat& Image(bool half) {
-  static const cv::Mat full = [] {
-    const char* root = std::getenv("BIMODAL_DATA");
-    const std::string path = std::string(root ? root : BIMODAL_DEFAULT_DATA_DIR) +
-                             "/vision/fountain-P11/images/0000.jpg";
-    cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-    if (image.empty()) {
-      std::cerr << "features_bench: cannot read " << path << " (set BIMODAL_DATA)\n";
-      std::exit(4);
-    }
-    return image;
-  }();
+  static const cv::Mat full = ReadFountain("0000.jpg");
   static const cv::Mat small = [] {
     cv::Mat image;
     cv::resize(full, image, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
@@ -44,8 +49,6 @@ const cv::Mat& Image(bool half) {
 
 void Report(benchmark::State& state, size_t features) {
   state.counters["features"] = static_cast<double>(features);
-  state.counters["ms_per_image"] = benchmark::Counter(
-      1e-3, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_Features_GridSift(benchmark::State& state) {
@@ -74,6 +77,54 @@ void BM_Features_OpenCvSift(benchmark::State& state) {
   }
   Report(state, features);
 }
+
+// Matching two neighbouring frames (0000 and 0001 at half size, grid SIFT
+// features made once): the project's ratio + mutual matching against
+// OpenCV's plain BFMatcher knnMatch with the ratio test alone.
+const std::pair<Features, Features>& FountainPair() {
+  static const std::pair<Features, Features> pair = [] {
+    GridSiftOptions options;
+    options.max_image_size = 1536;
+    return std::make_pair(ExtractGridSift(ReadFountain("0000.jpg"), options),
+                          ExtractGridSift(ReadFountain("0001.jpg"), options));
+  }();
+  return pair;
+}
+
+cv::Mat AsFloat(const DescriptorMatrix& descriptors) {
+  cv::Mat floats;
+  cv::Mat(static_cast<int>(descriptors.rows()), 128, CV_8U,
+          const_cast<uint8_t*>(descriptors.data()))
+      .convertTo(floats, CV_32F);
+  return floats;
+}
+
+void BM_Match_RatioMutual(benchmark::State& state) {
+  const auto& pair = FountainPair();
+  size_t matches = 0;
+  for (auto _ : state) {
+    matches =
+        MatchDescriptors(pair.first.descriptors, pair.second.descriptors, MatchOptions()).size();
+  }
+  state.counters["matches"] = static_cast<double>(matches);
+  state.counters["features"] = static_cast<double>(pair.first.keypoints.size());
+}
+
+void BM_Match_OpenCvRatio(benchmark::State& state) {
+  const auto& pair = FountainPair();
+  const cv::Mat a = AsFloat(pair.first.descriptors), b = AsFloat(pair.second.descriptors);
+  size_t matches = 0;
+  for (auto _ : state) {
+    std::vector<std::vector<cv::DMatch>> knn;
+    cv::BFMatcher(cv::NORM_L2).knnMatch(a, b, knn, 2);
+    matches = 0;
+    for (const auto& m : knn) matches += m.size() == 2 && m[0].distance < 0.8f * m[1].distance;
+  }
+  state.counters["matches"] = static_cast<double>(matches);
+}
+
+BENCHMARK(BM_Match_RatioMutual)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Match_OpenCvRatio)->Unit(benchmark::kMillisecond);
 
 // Argument 0: full resolution, 1: half.
 BENCHMARK(BM_Features_GridSift)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
