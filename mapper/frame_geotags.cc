@@ -52,20 +52,24 @@ std::vector<std::optional<Geotag>> GeotagFrames(const GeotagTable& table,
   std::vector<Anchor> anchors;
   std::unordered_map<std::string, int> by_name;
   for (const FrameStamp& frame : frames) by_name.emplace(frame.name, frame.index);
+  // Tags just outside the sequence still bracket its first and last frames;
+  // at least one must fall inside it.
   const double last_time = frames.empty() ? 0.0 : frames.back().time_s;
+  int inside = 0;
   for (const GeotagRecord& record : table.records) {
     if (table.key == GeotagKey::kImage) {
       const auto found = by_name.find(record.image);
       if (found != by_name.end()) anchors.push_back({static_cast<double>(found->second), &record});
+      inside += found != by_name.end() ? 1 : 0;
     } else if (table.key == GeotagKey::kFrame) {
-      if (record.frame >= 0 && record.frame < static_cast<int64_t>(frames.size())) {
-        anchors.push_back({static_cast<double>(record.frame), &record});
-      }
-    } else if (record.time_s >= 0.0 && record.time_s <= last_time + 1e-3) {
+      anchors.push_back({static_cast<double>(record.frame), &record});
+      inside += record.frame >= 0 && record.frame < static_cast<int64_t>(frames.size()) ? 1 : 0;
+    } else {
       anchors.push_back({record.time_s, &record});
+      inside += record.time_s >= 0.0 && record.time_s <= last_time + 1e-3 ? 1 : 0;
     }
   }
-  if (anchors.empty()) {
+  if (inside == 0) {
     throw InputError(table.file, table.header_line, column,
                      "none of its " + std::to_string(table.records.size()) +
                          " geotags matches a frame of the " + std::to_string(frames.size()) +

@@ -56,7 +56,9 @@ bool FrameSource::Next(Frame* frame) {
   if (!is_video_) {
     if (next_ >= static_cast<int>(images_.size())) return false;
     const std::string& file = images_[static_cast<size_t>(next_)];
-    frame->image = cv::imread(file, cv::IMREAD_COLOR);
+    // As stored: the EXIF orientation is not applied, so that the pixels
+    // agree with the EXIF intrinsics (which describe the stored image).
+    frame->image = cv::imread(file, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
     if (frame->image.empty()) throw InputError(file, 0, "image", "cannot be decoded");
     frame->index = next_;
     frame->name = fs::path(file).filename().string();
@@ -66,11 +68,13 @@ bool FrameSource::Next(Frame* frame) {
     return true;
   }
   cv::Mat image;
-  const double time_ms = capture_.get(cv::CAP_PROP_POS_MSEC);
   if (!capture_.read(image) || image.empty()) {
     if (next_ == 0) throw InputError(path_, 0, "frames", "the video has no decodable frame");
     return false;
   }
+  // After read(), the FFmpeg backend's position is the frame just decoded
+  // (before it, the previous frame's).
+  const double time_ms = capture_.get(cv::CAP_PROP_POS_MSEC);
   frame->image = image;
   frame->index = next_;
   frame->name = "frame-" + std::to_string(next_);

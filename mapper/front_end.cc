@@ -202,6 +202,9 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     return std::make_pair(x.key1, x.key2) < std::make_pair(y.key1, y.key2);
   });
   result.seconds_matching = match_timer.ElapsedSeconds();
+  LogInfo() << result.key_frames.size() << " key frames of " << n << " in "
+            << result.seconds_key_frames << " s; " << result.pairs.size() << " key-frame pairs in "
+            << result.seconds_matching << " s";
   return result;
 }
 
@@ -262,9 +265,7 @@ std::string FrontEndToJson(const FrontEndResult& result) {
   }
   out["pairs"] = pairs;
   out["linked_pairs"] = linked;
-  out["seconds"] = {{"features", result.seconds_features},
-                    {"key_frames", result.seconds_key_frames},
-                    {"matching", result.seconds_matching}};
+  // Timings are logged, not written: the same input gives the same bytes.
   return out.dump(2) + "\n";
 }
 

@@ -87,14 +87,17 @@ double SampsonSquared(const Eigen::Matrix3d& f, const Eigen::Vector2d& p1,
   return denominator > 0.0 ? e * e / denominator : std::numeric_limits<double>::infinity();
 }
 
-// Half the symmetric transfer error, squared: the 4-D residual's estimate.
+// A quarter of the symmetric transfer error, squared: the squared 4-D
+// distance to the homography's manifold, to first order (a one-image error
+// r is shared between both images: |r|^2 / 2 in 4-D, and the symmetric
+// transfer error counts 2 |r|^2), on the same scale as Sampson's for F.
 double TransferSquared(const Eigen::Matrix3d& h, const Eigen::Vector2d& p1,
                        const Eigen::Vector2d& p2) {
   const Eigen::Vector3d forward = h * p1.homogeneous();
   const Eigen::Vector3d backward = h.inverse() * p2.homogeneous();
   const double e =
       (forward.hnormalized() - p2).squaredNorm() + (backward.hnormalized() - p1).squaredNorm();
-  return std::isfinite(e) ? 0.5 * e : std::numeric_limits<double>::infinity();
+  return std::isfinite(e) ? 0.25 * e : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace

@@ -14,6 +14,8 @@ namespace {
 
 constexpr int kDims = 128;
 constexpr int kMaxWordBits = 16;
+// A fixed centre for every frame: the unit vector with equal components.
+const float kCentre = 1.0f / std::sqrt(128.0f);
 constexpr uint64_t kProjectionSeed = 0x5349465457524453ULL;  // fixed: part of the format
 
 // Fixed Gaussian projections, kMaxWordBits x 128, the same in every build.
@@ -52,16 +54,13 @@ std::vector<uint8_t> ComputeSignature(const Features& features, int cells,
   std::vector<uint8_t> signature(static_cast<size_t>(cells) * bytes, 0);
   const auto n = static_cast<size_t>(features.descriptors.rows());
   if (n == 0) return signature;
-  // Descriptors as unit vectors, and their mean (the frame's own).
+  // Descriptors as unit vectors.
   std::vector<std::array<float, kDims>> unit(n);
-  std::array<double, kDims> mean{};
   for (size_t i = 0; i < n; ++i) {
     for (int d = 0; d < kDims; ++d) {
       unit[i][d] = features.descriptors(static_cast<Eigen::Index>(i), d) / 512.0f;
-      mean[d] += unit[i][d];
     }
   }
-  for (double& m : mean) m /= static_cast<double>(n);
 
   if (options.kind == SignatureKind::kWords) {
     const auto& projections = Projections();
@@ -69,7 +68,7 @@ std::vector<uint8_t> ComputeSignature(const Features& features, int cells,
       int word = 0;
       for (int b = 0; b < options.word_bits; ++b) {
         double dot = 0.0;
-        for (int d = 0; d < kDims; ++d) dot += projections[b][d] * (unit[i][d] - mean[d]);
+        for (int d = 0; d < kDims; ++d) dot += projections[b][d] * (unit[i][d] - kCentre);
         word |= (dot > 0.0 ? 1 : 0) << b;
       }
       const int cell = std::min<int>(features.cells[i], cells - 1);

@@ -7,10 +7,12 @@
 // to store beside the map, the same code for mapper and localizer):
 //
 //   kWords: every RootSIFT descriptor is hashed to one of 2^bits "words" by
-//     the signs of `bits` fixed random projections of its offset from the
-//     mean descriptor (sign random projections, Charikar 2002); a cell's code
-//     has bit w set when some feature of the cell has word w. Two views of
-//     the same place share words wherever they share features.
+//     the signs of `bits` fixed random projections of its offset from a
+//     fixed centre (the unit vector with equal components; sign random
+//     projections, Charikar 2002), so that a descriptor has the same word in
+//     every frame and shot; a cell's code has bit w set when some feature of
+//     the cell has word w. Two views of the same place share words wherever
+//     they share features.
 //   kGist: a cell's code has bit d set when the cell's mean descriptor
 //     exceeds, in dimension d, the median over the frame's cells: where the
 //     frame's gradient orientations concentrate (a binarised GIST).

@@ -53,6 +53,11 @@ TEST(FrameGeotagsTest, ImageAndTimeKeys) {
   ASSERT_TRUE(by_time[4].has_value());
   EXPECT_NEAR(by_time[4]->position.lat_deg, 43.0004, 1e-12);
   EXPECT_FALSE(by_time[11].has_value());
+  // A fix just after the video's end still brackets its last frames.
+  const std::vector<std::optional<Geotag>> bracketed =
+      GeotagFrames(Table("time_s,lat,lon\n0,43,-80\n1.5,43.0015,-80\n"), Frames(12, true));
+  ASSERT_TRUE(bracketed[11].has_value());
+  EXPECT_NEAR(bracketed[11]->position.lat_deg, 43.0011, 1e-12);
 }
 
 TEST(FrameGeotagsTest, RefusesTagsThatMatchNoFrame) {
