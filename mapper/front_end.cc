@@ -144,8 +144,16 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
 
   PairMatcher matcher(frames, result.calibrated ? &result.camera : nullptr, options);
   const Timer key_timer;
-  result.key_frames = SelectKeyFrames(
-      n, [&](int a, int b) { return matcher.Shared(a, b); }, options.key_frames);
+  {
+    Progress progress("key frames (frames passed)", static_cast<size_t>(n));
+    result.key_frames = SelectKeyFrames(
+        n, [&](int a, int b) { return matcher.Shared(a, b); }, options.key_frames,
+        [&](const KeyFrameChoice& key) {
+          progress.Advance(static_cast<size_t>(key.frame + 1) - progress.done());
+          LogInfo() << "key frame " << key.frame << " ("
+                    << result.frame_names[static_cast<size_t>(key.frame)] << "): " << key.reason;
+        });
+  }
   result.seconds_key_frames = key_timer.ElapsedSeconds();
   result.key_of_frame.assign(static_cast<size_t>(n), 0);
   for (size_t k = 0; k < result.key_frames.size(); ++k) {
@@ -153,8 +161,6 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     const int to = k + 1 < result.key_frames.size() ? result.key_frames[k + 1].frame : n;
     for (int f = from; f < to; ++f)
       result.key_of_frame[static_cast<size_t>(f)] = static_cast<int>(k);
-    LogInfo() << "key frame " << from << " (" << result.frame_names[static_cast<size_t>(from)]
-              << "): " << result.key_frames[k].reason;
   }
 
   // Pairs of key frames: sequential neighbours, then each key frame's

@@ -13,13 +13,14 @@ void KeyFrameOptions::Check() const {
   CheckOption(patience >= 0, "key frames: patience must be >= 0 (0: no limit)");
 }
 
-std::vector<KeyFrameChoice> SelectKeyFrames(int num_frames,
-                                            const std::function<int(int, int)>& shared,
-                                            const KeyFrameOptions& options) {
+std::vector<KeyFrameChoice> SelectKeyFrames(
+    int num_frames, const std::function<int(int, int)>& shared, const KeyFrameOptions& options,
+    const std::function<void(const KeyFrameChoice&)>& on_key_frame) {
   options.Check();
   std::vector<KeyFrameChoice> keys;
   if (num_frames <= 0) return keys;
   keys.push_back({0, -1, -1, false, "first frame"});
+  if (on_key_frame) on_key_frame(keys.back());
   while (keys.back().frame + 1 < num_frames) {
     const int last = keys.back().frame;
     // A segment starts afresh: its first key frame has none before it.
@@ -75,6 +76,7 @@ std::vector<KeyFrameChoice> SelectKeyFrames(int num_frames,
                                    : "; checked to the last frame");
     }
     keys.push_back(best);
+    if (on_key_frame) on_key_frame(keys.back());
   }
   return keys;
 }

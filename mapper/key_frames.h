@@ -42,8 +42,10 @@ struct KeyFrameChoice {
 // Key frames of frames 0 .. num_frames - 1, in order. `shared(a, b)` counts
 // the points frames a < b share; it is called only for pairs the rule needs
 // (each frame after a key frame against the last two key frames).
-std::vector<KeyFrameChoice> SelectKeyFrames(int num_frames,
-                                            const std::function<int(int, int)>& shared,
-                                            const KeyFrameOptions& options);
+// `on_key_frame`, when given, hears of each key frame as it is chosen (for
+// progress and the log).
+std::vector<KeyFrameChoice> SelectKeyFrames(
+    int num_frames, const std::function<int(int, int)>& shared, const KeyFrameOptions& options,
+    const std::function<void(const KeyFrameChoice&)>& on_key_frame = nullptr);
 
 }  // namespace bimodal

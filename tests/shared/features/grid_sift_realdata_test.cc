@@ -1,5 +1,6 @@
 // Grid SIFT on real sequences (../shared/data/vision): every cell with
 // texture holds at least 12 features.
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -17,7 +18,10 @@ namespace {
 
 // The share of a cell's pixels where the image has structure at SIFT's
 // finest scale: |difference of Gaussians (sigma 1.6 and 2.26)| above 2 grey
-// levels. Sky, blank walls and blurred areas have almost none.
+// levels, about SIFT's own default contrast threshold (0.04 / 3 of the
+// 0-255 range is 3.4 levels of DoG). Sky, blank walls and blurred areas have
+// almost none; a cell counts as textured from 5% up. The fewest features of
+// any cell, textured or not, is printed too.
 std::vector<double> TexturedShare(const cv::Mat& grey, int rows, int cols) {
   cv::Mat a, b;
   grey.convertTo(a, CV_32F);
@@ -43,7 +47,7 @@ void CheckSequence(const std::string& folder, int step, int max_image_size) {
   std::sort(images.begin(), images.end());
   GridSiftOptions options;
   options.max_image_size = max_image_size;
-  int cells = 0, textured = 0, short_textured = 0;
+  int cells = 0, textured = 0, short_textured = 0, fewest = 1 << 30;
   for (size_t i = 0; i < images.size(); i += static_cast<size_t>(step)) {
     const cv::Mat image = cv::imread(images[i], cv::IMREAD_GRAYSCALE);
     ASSERT_FALSE(image.empty()) << images[i];
@@ -58,9 +62,7 @@ void CheckSequence(const std::string& folder, int step, int max_image_size) {
     const std::vector<double> share = TexturedShare(detection, 4, 4);
     for (int c = 0; c < 16; ++c) {
       ++cells;
-      std::cout << "[ measured ] " << std::filesystem::path(images[i]).filename().string()
-                << " cell " << c << ": " << counts[c] << " features, textured share " << share[c]
-                << "\n";
+      fewest = std::min(fewest, counts[c]);
       if (share[c] < 0.05) continue;
       ++textured;
       if (counts[c] < 12) ++short_textured;
@@ -68,18 +70,20 @@ void CheckSequence(const std::string& folder, int step, int max_image_size) {
                                << ")";
     }
   }
-  std::cout << "[ measured ] " << folder << ": " << textured << " of " << cells
-            << " cells textured, " << short_textured << " of them short of 12\n";
+  std::cout << "[ measured ] " << folder << " (max image size " << max_image_size
+            << "): " << textured << " of " << cells << " cells textured, " << short_textured
+            << " of them short of 12; fewest features in any cell: " << fewest << "\n";
 }
 
 TEST(GridSiftRealDataTest, LundCellsHoldTwelveWhereTextured) {
   BIMODAL_REQUIRE_DATA("vision/lund/images");
-  CheckSequence("vision/lund/images", 3, 0);
+  CheckSequence("vision/lund/images", 1, 0);  // all 29, 1024 x 768
 }
 
 TEST(GridSiftRealDataTest, FountainCellsHoldTwelveWhereTextured) {
   BIMODAL_REQUIRE_DATA("vision/fountain-P11/images");
-  CheckSequence("vision/fountain-P11/images", 5, 1536);
+  CheckSequence("vision/fountain-P11/images", 1, 1536);  // all 11 at half size
+  CheckSequence("vision/fountain-P11/images", 5, 0);     // 3 at full size (4 s each)
 }
 
 }  // namespace
