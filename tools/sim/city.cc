@@ -284,18 +284,19 @@ class CityBuilder {
   int pole_texture_ = 0;
 };
 
-double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
-                         const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-  return (a + t * ab - p).norm();
-}
-
 }  // namespace
 
 double StreetGraph::EdgeLength(int edge) const {
   const Edge& e = edges[static_cast<size_t>(edge)];
   return (nodes[static_cast<size_t>(e.to)] - nodes[static_cast<size_t>(e.from)]).norm();
+}
+
+double StreetGraph::DistanceToEdge(int edge, const Eigen::Vector2d& point) const {
+  const Edge& e = edges[static_cast<size_t>(edge)];
+  const Eigen::Vector2d a = nodes[static_cast<size_t>(e.from)];
+  const Eigen::Vector2d ab = nodes[static_cast<size_t>(e.to)] - a;
+  const double t = std::clamp((point - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return (a + t * ab - point).norm();
 }
 
 std::vector<int> StreetGraph::EdgesAt(int node) const {
@@ -315,10 +316,8 @@ bool City::IsFree(const Eigen::Vector2d& position, double clearance_m) const {
   for (const Obstacle& obstacle : obstacles) {
     if ((obstacle.centre - position).norm() < obstacle.radius_m + clearance_m) return false;
   }
-  for (const StreetGraph::Edge& edge : streets.edges) {
-    if (DistanceToSegment(position, streets.nodes[static_cast<size_t>(edge.from)],
-                          streets.nodes[static_cast<size_t>(edge.to)]) <=
-        streets.street_width_m / 2 - clearance_m) {
+  for (int edge = 0; edge < static_cast<int>(streets.edges.size()); ++edge) {
+    if (streets.DistanceToEdge(edge, position) <= streets.street_width_m / 2 - clearance_m) {
       return true;
     }
   }

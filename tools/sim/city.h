@@ -28,6 +28,8 @@ struct StreetGraph {
   double street_width_m = 0.0;
 
   double EdgeLength(int edge) const;
+  // Distance from `point` to the edge's centreline segment.
+  double DistanceToEdge(int edge, const Eigen::Vector2d& point) const;
   // Edges meeting at `node`.
   std::vector<int> EdgesAt(int node) const;
 };

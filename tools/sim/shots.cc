@@ -78,19 +78,11 @@ Camera QuarterSize(const Camera& camera) {
   return small;
 }
 
-double DistanceToEdge(const StreetGraph& streets, int edge, const Eigen::Vector2d& point) {
-  const StreetGraph::Edge& e = streets.edges[static_cast<size_t>(edge)];
-  const Eigen::Vector2d a = streets.nodes[static_cast<size_t>(e.from)];
-  const Eigen::Vector2d ab = streets.nodes[static_cast<size_t>(e.to)] - a;
-  const double t = std::clamp((point - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-  return (a + t * ab - point).norm();
-}
-
 // The street a phone at `point` stands in (the nearest centreline).
 int NearestEdge(const StreetGraph& streets, const Eigen::Vector2d& point) {
   int best = 0;
   for (int e = 1; e < static_cast<int>(streets.edges.size()); ++e) {
-    if (DistanceToEdge(streets, e, point) < DistanceToEdge(streets, best, point)) best = e;
+    if (streets.DistanceToEdge(e, point) < streets.DistanceToEdge(best, point)) best = e;
   }
   return best;
 }
@@ -101,12 +93,13 @@ ShotPose SampleShotPose(const City& city, const ShotOptions& options, const Came
                         const std::optional<Eigen::Vector2d>& position, Random& random) {
   ShotPose best;
   best.facade_share = -1.0;
+  // A track's phone stands where it stands: its street is found once.
+  const int track_edge = position ? NearestEdge(city.streets, *position) : 0;
   for (int attempt = 0; attempt < 50; ++attempt) {
-    int edge = 0;
+    int edge = track_edge;
     Eigen::Vector2d where;
     if (position) {
       where = *position;
-      edge = NearestEdge(city.streets, where);
     } else {
       where = RandomStreetPoint(city, random, &edge);
     }
