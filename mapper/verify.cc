@@ -105,6 +105,8 @@ double TransferSquared(const Eigen::Matrix3d& h, const Eigen::Vector2d& p1,
 void VerifyOptions::Check() const {
   CheckOption(max_error_px > 0, "verify max_error_px must be > 0");
   CheckOption(homography_error_px > 0, "verify homography_error_px must be > 0");
+  CheckOption(planar_inlier_ratio > 0 && planar_inlier_ratio <= 1,
+              "verify planar_inlier_ratio must be in (0, 1]");
 
   CheckOption(min_inliers >= 8, "verify min_inliers must be >= 8");
   CheckOption(confidence > 0 && confidence < 1, "verify confidence must be in (0, 1)");
@@ -163,7 +165,18 @@ VerifiedMatches VerifyMatches(const Features& features1, const Features& feature
         h_residuals.push_back(TransferSquared(h.matrix, pixels1[i], pixels2[i]));
       }
       const double sigma = options.max_error_px / 2.0;  // the threshold is 2 sigma
-      if (!f.found || Gric(h_residuals, sigma, 2, 8) < Gric(f_residuals, sigma, 3, 7)) {
+      // COLMAP's test beside Torr's: a homography that explains most of F's
+      // inliers marks a plane (or a turn), where F's extra inliers are the
+      // false matches its degeneracy lets in (Chum et al. 2005, DEGENSAC).
+      size_t f_count = 0, both = 0;
+      for (size_t i = 0; i < pixels1.size(); ++i) {
+        f_count += f.found && f.inliers[i] ? 1 : 0;
+        both += f.found && f.inliers[i] && h.inliers[i] ? 1 : 0;
+      }
+      const bool planar =
+          f_count > 0 &&
+          static_cast<double>(both) >= options.planar_inlier_ratio * static_cast<double>(f_count);
+      if (!f.found || planar || Gric(h_residuals, sigma, 2, 8) < Gric(f_residuals, sigma, 3, 7)) {
         inliers = h.inliers;
         result.model = "homography";
       }

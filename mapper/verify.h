@@ -21,6 +21,9 @@ struct VerifyOptions {
   // keep its inliers where Torr's GRIC prefers it to F (planar scenes, pure
   // rotations).
   double homography_error_px = 3.0;
+  // ... or where the homography's inliers include at least this share of
+  // F's (COLMAP's max_H_inlier_ratio, 0.8).
+  double planar_inlier_ratio = 0.8;
   int min_inliers = 15;  // fewer: the pair is not linked
   double confidence = 0.9999;
   int max_iterations = 10000;

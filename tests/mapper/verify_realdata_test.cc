@@ -1,13 +1,11 @@
 // Matching and geometric verification on the Oxford "graf" wall, against
 // the ground-truth homographies. Issue 5 asks that at least 90% of the
 // verified matches of pairs 1-2, 1-3 and 1-4 agree with H within 3 px.
-// Pairs 1-2 and 1-3 do (GRIC picks the plane). Pair 1-4 (about 40 degrees)
-// does not yet, at 79%: GRIC prefers F there, and F keeps matches of
-// large-scale keypoints that SIFT (not affine-invariant) places several
-// pixels off along the foreshortened direction, on their epipolar lines but
-// off H. That pair is held to what holds today and must not regress:
-// verification raises the share that agrees with H above the raw matches'
-// and keeps at least 95% of the raw matches that agree.
+// At 40 degrees (1-4) GRIC alone prefers F, which on a plane is degenerate
+// and keeps false matches near their epipolar lines; the homography's share
+// of F's inliers (COLMAP's planar test, VerifyOptions::planar_inlier_ratio)
+// picks the plane there. Verification must also keep at least 95% of the
+// raw matches that agree with H.
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -63,12 +61,8 @@ TEST(VerifyRealDataTest, GrafVerifiedMatchesAgreeWithTheHomography) {
               << " verified (" << agreeing_inliers << " within 3 px)\n";
     ASSERT_TRUE(verified.linked()) << verified.reason;
     const double share = static_cast<double>(agreeing_inliers) / verified.inliers.size();
-    if (n <= 3) {
-      EXPECT_GE(share, 0.9) << "1-" << n;  // the issue's target
-    } else {
-      EXPECT_GT(share, static_cast<double>(agreeing_matches) / matches.size()) << "1-" << n;
-      EXPECT_GE(agreeing_inliers, 0.95 * agreeing_matches) << "1-" << n;
-    }
+    EXPECT_GE(share, 0.9) << "1-" << n;  // the issue's target
+    EXPECT_GE(agreeing_inliers, 0.95 * agreeing_matches) << "1-" << n;
   }
 }
 
