@@ -184,6 +184,7 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     pair.inliers = static_cast<int>(verified.inliers.size());
     pair.model = verified.model;
     pair.reason = verified.reason;
+    if (verified.linked()) pair.inlier_matches = verified.inliers;
     result.pairs.push_back(pair);
   };
   Progress progress("key-frame pairs", static_cast<size_t>(keys));
@@ -208,6 +209,11 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     return std::make_pair(x.key1, x.key2) < std::make_pair(y.key1, y.key2);
   });
   result.seconds_matching = match_timer.ElapsedSeconds();
+  for (const KeyFrameChoice& key : result.key_frames) {
+    FrameFeatures& frame = frames[static_cast<size_t>(key.frame)];
+    result.key_features.push_back(std::move(frame.features));
+    result.key_signatures.push_back(std::move(frame.signature));
+  }
   LogInfo() << result.key_frames.size() << " key frames of " << n << " in "
             << result.seconds_key_frames << " s; " << result.pairs.size() << " key-frame pairs in "
             << result.seconds_matching << " s";

@@ -3,8 +3,9 @@
 // -> matches between key frames, sequential neighbours and loop candidates
 // found by signature, each geometrically verified. Ready for reconstruction.
 //
-// Memory: the features of every frame are kept (about 0.5 MB per frame at
-// the default 4096), not the images.
+// Memory: the features of every frame are kept while key frames are chosen
+// (about 0.5 MB per frame at the default 4096), not the images; the result
+// keeps the key frames' only.
 #pragma once
 
 #include <optional>
@@ -46,7 +47,8 @@ struct KeyFramePair {
   int matches = 0;  // after ratio test and mutual check
   int inliers = 0;  // verified
   std::string model;
-  std::string reason;  // why not linked; empty when linked
+  std::string reason;                        // why not linked; empty when linked
+  std::vector<FeatureMatch> inlier_matches;  // keypoints of key1 and key2 (not in the JSON)
 };
 
 struct FrontEndResult {
@@ -60,6 +62,9 @@ struct FrontEndResult {
   std::vector<KeyFrameChoice> key_frames;
   std::vector<int> key_of_frame;  // per frame: the key frame (index) it follows
   std::vector<KeyFramePair> pairs;
+  // Per key frame, for the back end (not in the JSON).
+  std::vector<Features> key_features;
+  std::vector<std::vector<uint8_t>> key_signatures;
   double seconds_features = 0, seconds_key_frames = 0, seconds_matching = 0;
 };
 

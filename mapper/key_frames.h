@@ -5,13 +5,15 @@
 // frames have both baseline and overlap.
 //
 // "Shares" is a count the caller supplies (the mapper: verified matches).
-// By default every later frame is tried, to the end of the sequence, so
-// that the next key frame really is the furthest that passes (a camera that
-// turns and looks back can pass again after failing for a while); that costs
-// one or two counts per frame per key frame. With `patience` > 0 the search
-// stops once that many frames in a row fail (cheaper on long videos; a
-// frame that would pass later is then missed).
-//
+// The search for the next key frame goes on while frames keep passing and
+// stops once `patience` frames in a row fail (default 30); with patience 0
+// every later frame is tried, to the end of the sequence, the rule taken
+// literally. That costs one or two counts per frame per key frame, which is
+// quadratic on a long video, and on a route that comes back to a place
+// (the city's loops) the literal rule jumps to the return visit and skips
+// everything between; a finite patience keeps the key frames in sequence.
+// A camera that turns and looks back within `patience` frames passes again.
+
 // When no later frame passes, the next frame becomes the key frame anyway:
 // still linked when it shares M points with the last key frame (only N
 // failed), else starting a new segment (the N condition then restarts too),
@@ -25,9 +27,12 @@
 namespace bimodal {
 
 struct KeyFrameOptions {
-  int min_shared_last = 100;   // M
-  int min_shared_before = 30;  // N (no condition for the second key frame)
-  int patience = 0;            // 0: search to the end of the sequence
+  // The paper leaves M and N open. On the simulator's sample (640 x 480,
+  // about 1500 features a frame) 100 and 30 leave links too thin for
+  // reconstruction (three components); 200 and 60 give one.
+  int min_shared_last = 200;   // M
+  int min_shared_before = 60;  // N (no condition for the second key frame)
+  int patience = 30;           // failing frames in a row that end a search; 0: no limit
   void Check() const;          // throws ConfigError naming the field
 };
 

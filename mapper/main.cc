@@ -1,9 +1,14 @@
 // mapper: builds and inspects maps. See `mapper --help` and the README.
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
+#include "mapper/align.h"
+#include "mapper/build.h"
 #include "mapper/export.h"
 #include "mapper/front_end.h"
 #include "mapper/import_colmap.h"
+#include "shared/map/colmap_io.h"
 #include "shared/map/map_file.h"
 #include "shared/map/map_summary.h"
 #include "shared/util/cli.h"
@@ -21,6 +26,47 @@ void AddExportOptions(CLI::App& command, ExportOptions& options) {
                      "Write a COLMAP text model (cameras.txt, images.txt, points3D.txt) here");
   command.add_option("--geojson", options.geojson_path,
                      "Write the key-frame track as GeoJSON (geo-registered maps only)");
+}
+
+// Options of the front end, shared by `match` and `build`.
+void AddFrontEndOptions(CLI::App& command, FrontEndOptions& options) {
+  command.add_option("input", options.input, "Video file or folder of images (name order)")
+      ->required();
+  command.add_option("--intrinsics", options.intrinsics_path,
+                     "Intrinsics file (camera.yml): essential-matrix verification; without it, "
+                     "EXIF focal length, else a 60-degree default refined by bundle adjustment");
+  command.add_option("--geotags", options.geotags_path,
+                     "Geotags CSV (image, frame or time_s key; interpolated between tags); "
+                     "without it, an image folder's EXIF GPS");
+  command
+      .add_option("--min-shared-last", options.key_frames.min_shared_last,
+                  "M: points the next key frame shares with the last one")
+      ->capture_default_str();
+  command
+      .add_option("--min-shared-before", options.key_frames.min_shared_before,
+                  "N: points it shares with the key frame before that")
+      ->capture_default_str();
+  command
+      .add_option("--patience", options.key_frames.patience,
+                  "Stop a key-frame search after this many failing frames (0: search to the end)")
+      ->capture_default_str();
+  command
+      .add_option("--min-per-cell", options.features.min_per_cell,
+                  "SIFT features kept per grid cell where there is texture")
+      ->capture_default_str();
+  command.add_option("--grid", options.features.grid_rows, "Grid rows = columns (paper: 4)")
+      ->capture_default_str();
+  command.add_option("--max-features", options.features.max_features, "Features per frame at most")
+      ->capture_default_str();
+  command
+      .add_option("--max-image-size", options.features.max_image_size,
+                  "Longest side for detection, pixels (0: full size)")
+      ->capture_default_str();
+  command
+      .add_option("--loop-candidates", options.loop_candidates,
+                  "Per key frame, the others nearest by signature that are also matched")
+      ->capture_default_str();
+  command.add_option("--seed", options.verify.seed, "RANSAC seed")->capture_default_str();
 }
 
 void PrintWritten(const std::vector<std::string>& written) {
@@ -50,6 +96,46 @@ int RunImport(const ImportColmapOptions& options, const std::string& output,
   WriteMap(output, map);
   LogInfo() << "wrote " << output;
   PrintWritten(ExportMap(map, exports, output));
+  return kExitSuccess;
+}
+
+int RunBuildCommand(const BuildOptions& options, const std::string& output,
+                    const std::string& report_path, const ExportOptions& exports) {
+  // Outputs are checked before the work; the map is written only after a
+  // build that succeeded, so a failed run never costs an existing map.
+  CheckOutputFolder(output);
+  if (!report_path.empty()) CheckOutputFolder(report_path);
+  CheckExportOutputs(exports, true);
+  const BuildResult result = RunBuild(options);
+  CheckExportOutputs(exports, result.map.origin.has_value());
+  WriteMap(output, result.map);
+  LogInfo() << "wrote " << output << ": " << result.map.key_frames.size() << " key frames, "
+            << result.map.landmarks.size() << " landmarks";
+  if (!report_path.empty()) {
+    WriteFileAtomically(report_path, BuildReportJson(result));
+    LogInfo() << "wrote " << report_path;
+  }
+  PrintWritten(ExportMap(result.map, exports, output));
+  return kExitSuccess;
+}
+
+int RunAlign(const std::string& map_path, const std::string& reference, const std::string& output,
+             const AlignOptions& options) {
+  CheckOutputFolder(output);
+  Map map = ReadMap(map_path);
+  const AlignResult result = AlignMap(ReadColmapText(reference), reference, options, &map);
+  WriteMap(output, map);
+  LogInfo() << "aligned " << result.inliers << " of " << result.common_images << " common images, "
+            << result.rms_error << " rms; wrote " << output;
+  nlohmann::json out;
+  out["common_images"] = result.common_images;
+  out["inliers"] = result.inliers;
+  out["rms_error"] = result.rms_error;
+  out["scale"] = result.reference_from_map.scale;
+  nlohmann::json residuals = nlohmann::json::object();
+  for (size_t i = 0; i < result.names.size(); ++i) residuals[result.names[i]] = result.residuals[i];
+  out["residuals"] = residuals;
+  std::cout << out.dump(2) << "\n";
   return kExitSuccess;
 }
 
@@ -102,44 +188,43 @@ int Main(int argc, char** argv) {
       "match",
       "The front end alone: frames -> grid SIFT -> the paper's key frames -> verified matches "
       "between key frames (sequential and loop candidates); JSON on stdout or -o");
-  match->add_option("input", front.input, "Video file or folder of images (name order)")
-      ->required();
   match->add_option("-o,--output", match_output, "JSON file to write (atomically)");
-  match->add_option("--intrinsics", front.intrinsics_path,
-                    "Intrinsics file (camera.yml): essential-matrix verification; without it, "
-                    "fundamental/homography");
-  match->add_option("--geotags", front.geotags_path,
-                    "Geotags CSV (image, frame or time_s key; interpolated between tags); "
-                    "without it, an image folder's EXIF GPS");
-  match
-      ->add_option("--min-shared-last", front.key_frames.min_shared_last,
-                   "M: points the next key frame shares with the last one")
+  AddFrontEndOptions(*match, front);
+
+  BuildOptions build_options;
+  std::string build_output, build_report, origin_option;
+  ExportOptions build_exports;
+  CLI::App* build = app.add_subcommand(
+      "build",
+      "The whole mapper: front end -> incremental SfM with bundle adjustment -> "
+      "geo-registration (with geotags) -> every frame posed -> map, report and exports");
+  AddFrontEndOptions(*build, build_options.front_end);
+  build->add_option("-o,--output", build_output, "Map file to write (atomically)")->required();
+  build->add_option("--report", build_report,
+                    "Build report JSON (counts, components, geo residuals, frame poses, timings)");
+  build->add_option("--origin", origin_option,
+                    "lat,lon[,alt]: ENU origin of the map (default: the first geotag)");
+  build->add_flag("--no-frames{false}", build_options.register_frames,
+                  "Do not register the frames that are not key frames");
+  AddExportOptions(*build, build_exports);
+
+  AlignOptions align_options;
+  std::string align_map, align_reference, align_output, align_origin;
+  CLI::App* align = app.add_subcommand(
+      "align",
+      "Move a map onto a reference COLMAP model (same image names) by a robust similarity, "
+      "like COLMAP's model_aligner; residuals as JSON on stdout");
+  align->add_option("map", align_map, "Map file")->required();
+  align->add_option("--reference", align_reference, "COLMAP text model folder")->required();
+  align->add_option("-o,--output", align_output, "Aligned map to write (atomically)")->required();
+  align->add_option("--origin", align_origin,
+                    "lat,lon[,alt]: the reference is ENU metres about this point (the aligned "
+                    "map is then geo-registered)");
+  align
+      ->add_option("--max-error", align_options.max_error,
+                   "RANSAC inlier distance, reference units")
       ->capture_default_str();
-  match
-      ->add_option("--min-shared-before", front.key_frames.min_shared_before,
-                   "N: points it shares with the key frame before that")
-      ->capture_default_str();
-  match
-      ->add_option("--patience", front.key_frames.patience,
-                   "Stop a key-frame search after this many failing frames (0: search to the end)")
-      ->capture_default_str();
-  match
-      ->add_option("--min-per-cell", front.features.min_per_cell,
-                   "SIFT features kept per grid cell where there is texture")
-      ->capture_default_str();
-  match->add_option("--grid", front.features.grid_rows, "Grid rows = columns (paper: 4)")
-      ->capture_default_str();
-  match->add_option("--max-features", front.features.max_features, "Features per frame at most")
-      ->capture_default_str();
-  match
-      ->add_option("--max-image-size", front.features.max_image_size,
-                   "Longest side for detection, pixels (0: full size)")
-      ->capture_default_str();
-  match
-      ->add_option("--loop-candidates", front.loop_candidates,
-                   "Per key frame, the others nearest by signature that are also matched")
-      ->capture_default_str();
-  match->add_option("--seed", front.verify.seed, "RANSAC seed")->capture_default_str();
+  align->add_option("--seed", align_options.seed, "RANSAC seed")->capture_default_str();
 
   if (const auto done = ParseCommandLine(app, argc, argv)) return *done;
   return RunCommand("mapper", [&]() {
@@ -149,6 +234,17 @@ int Main(int argc, char** argv) {
       return RunImport(import_options, import_output, import_exports);
     }
     if (*export_command) return RunExport(map_path, exports);
+    if (*align) {
+      if (!align_origin.empty()) align_options.origin = ParseGeodeticText(align_origin, "--origin");
+      return RunAlign(align_map, align_reference, align_output, align_options);
+    }
+    if (*build) {
+      build_options.front_end.features.grid_cols = build_options.front_end.features.grid_rows;
+      build_options.sfm.seed = build_options.front_end.verify.seed;
+      if (!origin_option.empty())
+        build_options.geo.origin = ParseGeodeticText(origin_option, "--origin");
+      return RunBuildCommand(build_options, build_output, build_report, build_exports);
+    }
     if (*match) {
       front.features.grid_cols = front.features.grid_rows;
       if (!match_output.empty()) CheckOutputFolder(match_output);

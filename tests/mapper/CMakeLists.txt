@@ -14,3 +14,12 @@ add_dependencies(front_end_test mapper)
 bimodal_test(frame_geotags_test LABEL unit SOURCES frame_geotags_test.cc DEPS bimodal::mapper_lib)
 bimodal_test(front_end_realdata_test LABEL realdata SOURCES front_end_realdata_test.cc
   DEPS bimodal::mapper_lib)
+bimodal_test(geo_register_test LABEL unit SOURCES geo_register_test.cc
+  DEPS bimodal::mapper_lib bimodal::synthetic)
+bimodal_test(bundle_adjustment_test LABEL unit SOURCES bundle_adjustment_test.cc
+  DEPS bimodal::mapper_lib bimodal::synthetic)
+bimodal_test(incremental_sfm_test LABEL unit SOURCES incremental_sfm_test.cc
+  DEPS bimodal::mapper_lib bimodal::synthetic)
+bimodal_test(build_test LABEL unit SOURCES build_test.cc
+  DEPS bimodal::mapper_lib bimodal::simulator nlohmann_json::nlohmann_json)
+add_dependencies(build_test mapper)

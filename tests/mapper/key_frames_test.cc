@@ -63,6 +63,7 @@ TEST(KeyFramesTest, SampleKeyFramesFollowTheRule) {
     KeyFrameOptions options;
     options.min_shared_last = m;
     options.min_shared_before = nn;
+    options.patience = 0;  // the rule taken literally: every later frame is tried
     const std::vector<KeyFrameChoice> keys = SelectKeyFrames(n, shared, options);
     ASSERT_FALSE(keys.empty());
     EXPECT_EQ(keys.front().frame, 0);
@@ -71,6 +72,9 @@ TEST(KeyFramesTest, SampleKeyFramesFollowTheRule) {
     KeyFrameOptions impatient = options;
     impatient.patience = 8;
     const size_t impatient_keys = SelectKeyFrames(n, shared, impatient).size();
+    KeyFrameOptions by_default = options;
+    by_default.patience = KeyFrameOptions().patience;
+    const size_t default_keys = SelectKeyFrames(n, shared, by_default).size();
     int segments = 0;
     for (size_t k = 1; k < keys.size(); ++k) {
       const int last = keys[k - 1].frame;
@@ -99,7 +103,8 @@ TEST(KeyFramesTest, SampleKeyFramesFollowTheRule) {
     }
     std::cout << "[ measured ] M " << m << ", N " << nn << ": " << keys.size() << " key frames of "
               << n << ", " << segments << " new segments; " << impatient_keys
-              << " with a patience of 8 frames\n";
+              << " with a patience of 8 frames, " << default_keys << " of " << by_default.patience
+              << " (the default)\n";
   }
 }
 

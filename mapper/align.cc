@@ -1,0 +1,65 @@
+#include "mapper/align.h"
+
+#include <cmath>
+#include <map>
+
+#include "shared/estimators/sim3_ransac.h"
+#include "shared/util/error.h"
+
+namespace bimodal {
+
+void AlignOptions::Check() const {
+  CheckOption(max_error > 0 && std::isfinite(max_error), "align: max_error must be > 0");
+  CheckOption(min_common_images >= 3, "align: min_common_images must be >= 3");
+}
+
+AlignResult AlignMap(const Map& reference, const std::string& reference_name,
+                     const AlignOptions& options, Map* map) {
+  options.Check();
+  std::map<std::string, Eigen::Vector3d> reference_centers;
+  for (const KeyFrame& frame : reference.key_frames) {
+    reference_centers[frame.name] = CameraCenterInWorld(frame.cam_from_map);
+  }
+  AlignResult result;
+  std::vector<Eigen::Vector3d> from, to;
+  for (const KeyFrame& frame : map->key_frames) {
+    const auto it = reference_centers.find(frame.name);
+    if (it == reference_centers.end()) continue;
+    from.push_back(CameraCenterInWorld(frame.cam_from_map));
+    to.push_back(it->second);
+    result.names.push_back(frame.name);
+  }
+  result.common_images = static_cast<int>(from.size());
+  if (result.common_images < options.min_common_images) {
+    throw InputError(reference_name, 0, "images",
+                     std::to_string(result.common_images) + " of the map's " +
+                         std::to_string(map->key_frames.size()) +
+                         " key frames are in the reference; " +
+                         std::to_string(options.min_common_images) + " needed");
+  }
+  Sim3RansacOptions ransac;
+  ransac.ransac.max_error = options.max_error;
+  ransac.ransac.seed = options.seed;
+  ransac.min_num_inliers = options.min_common_images;
+  const Sim3RansacResult fit = EstimateSim3Robust(from, to, ransac);
+  if (!fit.success) {
+    throw InputError(reference_name, 0, "images",
+                     "no similarity aligns the map to it: " + fit.reason);
+  }
+  result.reference_from_map = fit.b_from_a;
+  result.inliers = static_cast<int>(fit.num_inliers);
+  result.rms_error = fit.rms_error;
+  for (size_t i = 0; i < from.size(); ++i) {
+    result.residuals.push_back((fit.b_from_a * from[i] - to[i]).norm());
+  }
+  for (KeyFrame& frame : map->key_frames) {
+    frame.cam_from_map = fit.b_from_a.TransformPose(frame.cam_from_map);
+  }
+  for (Landmark& landmark : map->landmarks) {
+    landmark.position_in_map = fit.b_from_a * landmark.position_in_map;
+  }
+  map->origin = options.origin;
+  return result;
+}
+
+}  // namespace bimodal

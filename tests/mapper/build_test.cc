@@ -1,0 +1,190 @@
+// `mapper build` end to end on a short simulated street (96 frames at
+// 320 x 240 along 80 m with a U-turn, 1 Hz geotags with 3 m GPS noise): the map's
+// cameras against the simulator's true poses, every frame posed, and the
+// command's refusal to lose an existing map.
+#include "mapper/build.h"
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "shared/geodesy/geodesy.h"
+#include "shared/geometry/sim3.h"
+#include "shared/map/colmap_io.h"
+#include "shared/map/map_file.h"
+#include "tests/helpers/run_command.h"
+#include "tests/helpers/temp_dir.h"
+#include "tools/sim/options.h"
+#include "tools/sim/simulate.h"
+
+namespace bimodal {
+namespace {
+
+class BuildTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    temp_ = new testing::TempDir();
+    options_ = new SimulationOptions(PresetOptions("sample"));
+    options_->scene.block_length_m = 40.0;
+    options_->video.frames = 96;
+    options_->video.camera.width = 320;
+    options_->video.camera.height = 240;
+    options_->shots.count = 0;
+    options_->shots.occluded = 0;
+    options_->tracks.count = 0;
+    Simulate(*options_, temp_->File("street"));
+    BuildOptions build;
+    build.front_end.input = Path("frames");
+    build.front_end.intrinsics_path = Path("camera.yml");
+    build.front_end.geotags_path = Path("geotags.csv");
+    build.front_end.key_frames.min_shared_last = 120;
+    build.front_end.key_frames.min_shared_before = 40;
+    result_ = new BuildResult(RunBuild(build));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete options_;
+    delete temp_;
+  }
+  static std::string Path(const std::string& relative) { return temp_->File("street/" + relative); }
+  static testing::TempDir* temp_;
+  static SimulationOptions* options_;
+  static BuildResult* result_;
+};
+
+testing::TempDir* BuildTest::temp_ = nullptr;
+SimulationOptions* BuildTest::options_ = nullptr;
+BuildResult* BuildTest::result_ = nullptr;
+
+// True camera centres by frame name, in the simulator's ENU frame.
+std::map<std::string, Eigen::Vector3d> TrueCenters(const std::string& truth_folder) {
+  std::map<std::string, Eigen::Vector3d> centers;
+  for (const KeyFrame& frame : ReadColmapText(truth_folder).key_frames) {
+    centers[frame.name] = CameraCenterInWorld(frame.cam_from_map);
+  }
+  return centers;
+}
+
+TEST_F(BuildTest, KeyFramesLandOnTheTruePosesInWgs84) {
+  const Map& map = result_->map;
+  ASSERT_TRUE(map.origin.has_value());
+  ASSERT_GE(map.key_frames.size(), 3u);
+  EXPECT_EQ(map.key_frames.size(), result_->front_end.key_frames.size());
+  EXPECT_GT(map.landmarks.size(), 300u);
+  const std::map<std::string, Eigen::Vector3d> truth = TrueCenters(Path("truth/frames"));
+  const EnuFrame map_enu(*map.origin);
+  const EnuFrame truth_enu(options_->scene.origin);
+  std::vector<Eigen::Vector3d> estimated, reference;
+  double worst_horizontal = 0.0;
+  for (const KeyFrame& frame : map.key_frames) {
+    const Eigen::Vector3d in_truth_frame =
+        truth_enu.ToEnu(map_enu.ToGeodetic(CameraCenterInWorld(frame.cam_from_map)));
+    const Eigen::Vector3d& expected = truth.at(frame.name);
+    worst_horizontal = std::max(worst_horizontal, (in_truth_frame - expected).head<2>().norm());
+    estimated.push_back(in_truth_frame);
+    reference.push_back(expected);
+  }
+  std::cout << "[ measured ] " << map.key_frames.size() << " key frames, " << map.landmarks.size()
+            << " landmarks; worst key-frame horizontal error " << worst_horizontal << " m\n";
+  // The geotags' GPS error is 3 m (1 sigma) and correlated over seconds, so
+  // the whole map may sit about that far off; 9 m is three sigmas.
+  EXPECT_LT(worst_horizontal, 9.0);
+  // The shape comes from vision, bent by the geotag priors where their
+  // errors (correlated over seconds, weighted as if independent) disagree
+  // with it: after the best similarity the key frames must agree within
+  // 1 m, a third of the GPS sigma (measured: 0.86 m; 0.43 m from vision
+  // alone, before the priors, at this 320 x 240 resolution).
+  const std::optional<Sim3d> aligned = EstimateSim3(estimated, reference);
+  ASSERT_TRUE(aligned.has_value());
+  double worst_shape = 0.0;
+  for (size_t i = 0; i < estimated.size(); ++i) {
+    worst_shape = std::max(worst_shape, (*aligned * estimated[i] - reference[i]).norm());
+  }
+  std::cout << "[ measured ] after a similarity: worst key-frame error " << worst_shape
+            << " m, scale " << aligned->scale << "\n";
+  EXPECT_LT(worst_shape, 1.0);
+}
+
+TEST_F(BuildTest, EveryFrameIsPosed) {
+  ASSERT_EQ(result_->frames.size(), 96u);
+  const std::map<std::string, Eigen::Vector3d> truth = TrueCenters(Path("truth/frames"));
+  const EnuFrame map_enu(*result_->map.origin);
+  const EnuFrame truth_enu(options_->scene.origin);
+  std::vector<Eigen::Vector3d> estimated, reference;
+  for (const FramePose& pose : result_->frames) {
+    EXPECT_TRUE(pose.registered) << pose.name << ": " << pose.reason;
+    if (!pose.registered) continue;
+    estimated.push_back(
+        truth_enu.ToEnu(map_enu.ToGeodetic(CameraCenterInWorld(pose.cam_from_map))));
+    reference.push_back(truth.at(pose.name));
+  }
+  const std::optional<Sim3d> aligned = EstimateSim3(estimated, reference);
+  ASSERT_TRUE(aligned.has_value());
+  double worst = 0.0;
+  for (size_t i = 0; i < estimated.size(); ++i) {
+    worst = std::max(worst, (*aligned * estimated[i] - reference[i]).norm());
+  }
+  std::cout << "[ measured ] " << estimated.size() << " frames posed; worst error after a "
+            << "similarity " << worst << " m\n";
+  EXPECT_LT(worst, 1.0);  // as for the key frames
+  // The report says so too.
+  const nlohmann::json report = nlohmann::json::parse(BuildReportJson(*result_));
+  EXPECT_EQ(report["frames_posed"], 96);
+  EXPECT_TRUE(report["geo_registration"]["success"].get<bool>());
+}
+
+TEST_F(BuildTest, CommandWritesMapAndReportAndKeepsAMapOnFailure) {
+  const std::string map_path = temp_->File("street.map");
+  const std::string report_path = temp_->File("report.json");
+  const testing::CommandResult built = testing::RunProjectCommand(
+      "mapper", "build " + Path("frames") + " -o " + map_path + " --intrinsics " +
+                    Path("camera.yml") + " --geotags " + Path("geotags.csv") +
+                    " --min-shared-last 120 --min-shared-before 40 --report " + report_path +
+                    " --pcd " + temp_->File("street"));
+  ASSERT_EQ(built.exit_code, 0) << built.err;
+  const Map map = ReadMap(map_path);
+  EXPECT_EQ(map.key_frames.size(), result_->map.key_frames.size());
+  EXPECT_TRUE(std::filesystem::exists(temp_->File("street-landmarks.pcd")));
+  std::ifstream report(report_path);
+  EXPECT_EQ(nlohmann::json::parse(report)["frames"], 96);
+  // Aligned to the true poses (ENU about the scene's origin) with an inlier
+  // distance of twice the shape bound above: every key frame an inlier, and
+  // the map geo-registered there.
+  const std::string aligned_path = temp_->File("aligned.map");
+  const Geodetic& origin = options_->scene.origin;
+  const testing::CommandResult aligned = testing::RunProjectCommand(
+      "mapper", "align " + map_path + " --reference " + Path("truth/frames") + " -o " +
+                    aligned_path + " --origin " + std::to_string(origin.lat_deg) + "," +
+                    std::to_string(origin.lon_deg) + "," + std::to_string(origin.alt_m) +
+                    " --max-error 2");
+  ASSERT_EQ(aligned.exit_code, 0) << aligned.err;
+  const nlohmann::json residuals = nlohmann::json::parse(aligned.out);
+  EXPECT_EQ(residuals["inliers"], residuals["common_images"]);
+  EXPECT_EQ(residuals["common_images"], static_cast<int>(map.key_frames.size()));
+  EXPECT_LT(residuals["rms_error"].get<double>(), 1.0);
+  EXPECT_TRUE(ReadMap(aligned_path).origin.has_value());
+  // A reference without the map's images: exit 3, nothing written.
+  const testing::CommandResult unrelated = testing::RunProjectCommand(
+      "mapper", "align " + map_path + " --reference " + Path("truth/shots") + " -o " +
+                    temp_->File("unrelated.map"));
+  EXPECT_EQ(unrelated.exit_code, 3) << unrelated.err;
+  EXPECT_NE(unrelated.err.find("key frames are in the reference"), std::string::npos)
+      << unrelated.err;
+  EXPECT_FALSE(std::filesystem::exists(temp_->File("unrelated.map")));
+  // Geotags that match no frame: exit 3, the map is untouched.
+  const std::string bad = temp_->File("bad_geotags.csv");
+  std::ofstream(bad) << "image,lat,lon\nnot_a_frame.jpg,43.47,-80.54\n";
+  const auto before = std::filesystem::last_write_time(map_path);
+  const testing::CommandResult failed = testing::RunProjectCommand(
+      "mapper", "build " + Path("frames") + " -o " + map_path + " --geotags " + bad);
+  EXPECT_EQ(failed.exit_code, 3) << failed.err;
+  EXPECT_NE(failed.err.find("bad_geotags.csv"), std::string::npos) << failed.err;
+  EXPECT_EQ(std::filesystem::last_write_time(map_path), before);
+}
+
+}  // namespace
+}  // namespace bimodal
