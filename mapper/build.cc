@@ -36,7 +36,7 @@ Reconstruction ImagesOfKeyFrames(FrontEndResult* front, std::vector<ImagePair>* 
   }
   for (KeyFramePair& pair : front->pairs) {
     if (!pair.reason.empty()) continue;
-    pairs->push_back({pair.key1, pair.key2, std::move(pair.inlier_matches)});
+    pairs->push_back({pair.key1, pair.key2, std::move(pair.inlier_matches), pair.kind == "loop"});
   }
   return images;
 }

@@ -58,8 +58,14 @@ double LargestAngleDeg(const Reconstruction& r, const ReconstructionPoint& point
 class Mapper {
  public:
   Mapper(const Reconstruction& images, const Correspondences& graph,
-         const IncrementalSfmOptions& options, std::vector<ImageOutcome>* outcomes)
+         const std::vector<ImagePair>& pairs, const IncrementalSfmOptions& options,
+         std::vector<ImageOutcome>* outcomes)
       : r_(images), graph_(graph), options_(options), outcomes_(*outcomes) {
+    for (const ImagePair& pair : pairs) {
+      if (pair.loop)
+        loop_pairs_.insert(
+            {std::min(pair.image1, pair.image2), std::max(pair.image1, pair.image2)});
+    }
     for (ReconstructionImage& image : r_.images) {
       image.registered = false;
       image.point_of_keypoint.assign(image.features.keypoints.size(), kNoPoint);
@@ -222,7 +228,9 @@ class Mapper {
 
   // (keypoint of `image`, point id) for each distinct point its matches to
   // registered images reach.
-  std::vector<std::pair<int, int64_t>> CorrespondencesTo3d(int image) const {
+  // With `sequential_only`, loop pairs are left out.
+  std::vector<std::pair<int, int64_t>> CorrespondencesTo3d(int image,
+                                                           bool sequential_only = false) const {
     std::vector<std::pair<int, int64_t>> out;
     const auto& keypoints = graph_[static_cast<size_t>(image)];
     for (size_t k = 0; k < keypoints.size(); ++k) {
@@ -230,6 +238,10 @@ class Mapper {
       for (const ImageObservation& o : keypoints[k]) {
         const ReconstructionImage& other = r_.images[static_cast<size_t>(o.image)];
         if (!other.registered) continue;
+        if (sequential_only &&
+            loop_pairs_.count({std::min(image, o.image), std::max(image, o.image)}) != 0) {
+          continue;
+        }
         const int64_t id = other.point_of_keypoint[static_cast<size_t>(o.keypoint)];
         if (id != kNoPoint && seen.insert(id).second) out.emplace_back(static_cast<int>(k), id);
       }
@@ -237,8 +249,20 @@ class Mapper {
     return out;
   }
 
+  // P3P RANSAC on the matches of sequential pairs first, so that a loop
+  // candidate matched on repeated structure (the same shop front twice)
+  // cannot pull the pose; on all matches when those are too few or fail.
   bool RegisterImage(int image, std::string* reason) {
-    const std::vector<std::pair<int, int64_t>> pairs = CorrespondencesTo3d(image);
+    const std::vector<std::pair<int, int64_t>> sequential = CorrespondencesTo3d(image, true);
+    if (sequential.size() >= static_cast<size_t>(options_.min_registration_inliers) &&
+        RegisterFrom(image, sequential, "sequential", reason)) {
+      return true;
+    }
+    return RegisterFrom(image, CorrespondencesTo3d(image), "all", reason);
+  }
+
+  bool RegisterFrom(int image, const std::vector<std::pair<int, int64_t>>& pairs,
+                    const std::string& which, std::string* reason) {
     std::vector<Eigen::Vector2d> pixels;
     std::vector<Eigen::Vector3d> points;
     for (const auto& [keypoint, id] : pairs) {
@@ -269,7 +293,7 @@ class Mapper {
     }
     TriangulateImage(image);
     *reason = "registered by P3P: " + std::to_string(pose.num_inliers) + " of " +
-              std::to_string(pairs.size()) + " 2D-3D correspondences, " +
+              std::to_string(pairs.size()) + " 2D-3D correspondences (" + which + " pairs), " +
               std::to_string(pose.rms_error_px) + " px rms";
     return true;
   }
@@ -363,6 +387,7 @@ class Mapper {
 
   Reconstruction r_;
   const Correspondences& graph_;
+  std::set<std::pair<int, int>> loop_pairs_;  // (smaller, larger) image
   const IncrementalSfmOptions& options_;
   std::vector<ImageOutcome>& outcomes_;
 };
@@ -455,7 +480,7 @@ IncrementalSfmResult RunIncrementalSfm(const Reconstruction& images,
   std::vector<std::pair<Reconstruction, SfmComponentReport>> found;
   while (true) {
     const int component = static_cast<int>(found.size());
-    Mapper mapper(images, graph, options, &result.outcomes);
+    Mapper mapper(images, graph, pairs, options, &result.outcomes);
     SfmComponentReport report;
     bool started = false;
     for (const ImagePair* pair : by_inliers) {

@@ -8,8 +8,9 @@
 //      and the two views bundle-adjusted.
 //   2. Next image: the unregistered image that sees the most triangulated
 //      points through its verified matches; P3P RANSAC with refinement
-//      (shared/estimators/absolute_pose.h). Candidates are tried in that
-//      order until one registers.
+//      (shared/estimators/absolute_pose.h), on the matches of sequential
+//      pairs first and on loop pairs too only when those fail. Candidates
+//      are tried in that order until one registers.
 //   3. Triangulation of the new image's matches to registered images
 //      (angle, cheirality and reprojection checks), continuing existing
 //      tracks where the match already has a point.
@@ -65,6 +66,9 @@ struct IncrementalSfmOptions {
 struct ImagePair {
   int image1 = 0, image2 = 0;
   std::vector<FeatureMatch> matches;
+  // A loop candidate (found by retrieval, not by sequence): registration
+  // uses it only when the sequential pairs cannot place the image.
+  bool loop = false;
 };
 
 struct ImageOutcome {
