@@ -29,6 +29,9 @@ AlignResult AlignMap(const Map& reference, const std::string& reference_name,
     to.push_back(it->second);
     result.names.push_back(frame.name);
   }
+  std::map<std::string, Eigen::Quaterniond> rotation_of;
+  for (const KeyFrame& frame : reference.key_frames)
+    rotation_of[frame.name] = frame.cam_from_map.rotation;
   result.common_images = static_cast<int>(from.size());
   if (result.common_images < options.min_common_images) {
     throw InputError(reference_name, 0, "images",
@@ -54,6 +57,11 @@ AlignResult AlignMap(const Map& reference, const std::string& reference_name,
   }
   for (KeyFrame& frame : map->key_frames) {
     frame.cam_from_map = fit.b_from_a.TransformPose(frame.cam_from_map);
+    const auto it = rotation_of.find(frame.name);
+    if (it != rotation_of.end()) {
+      result.rotation_errors_deg.push_back(frame.cam_from_map.rotation.angularDistance(it->second) *
+                                           180.0 / M_PI);
+    }
   }
   for (Landmark& landmark : map->landmarks) {
     landmark.position_in_map = fit.b_from_a * landmark.position_in_map;

@@ -29,9 +29,10 @@ struct AlignResult {
   Sim3d reference_from_map;
   int common_images = 0;
   int inliers = 0;
-  double rms_error = 0.0;          // over the inliers, reference units
-  std::vector<std::string> names;  // common images, in map order
-  std::vector<double> residuals;   // per common image, after alignment
+  double rms_error = 0.0;                   // over the inliers, reference units
+  std::vector<std::string> names;           // common images, in map order
+  std::vector<double> residuals;            // per common image, after alignment
+  std::vector<double> rotation_errors_deg;  // per common image, after alignment
 };
 
 // Aligns `map` in place. Throws InputError naming `reference_name` when too

@@ -1,6 +1,7 @@
 #include "mapper/build.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <set>
@@ -25,7 +26,9 @@ constexpr uint32_t kCameraId = 1;
 Reconstruction ImagesOfKeyFrames(FrontEndResult* front, std::vector<ImagePair>* pairs) {
   Reconstruction images;
   images.camera = front->camera;
-  images.refine_camera = !front->calibrated;
+  // Intrinsics from a file are trusted; EXIF's focal length and the default
+  // are starting values that bundle adjustment refines (as COLMAP does).
+  images.refine_camera = front->camera.source != IntrinsicsSource::kFile;
   for (size_t k = 0; k < front->key_frames.size(); ++k) {
     ReconstructionImage image;
     image.frame = front->key_frames[k].frame;
@@ -82,6 +85,17 @@ void DropGeotagOutliers(double max_error_m, Reconstruction* r,
     r->DeregisterImage(static_cast<int>(i));
     (*outcomes)[i] = {-1, "dropped: its pose is " + std::to_string(off) + " m from its geotag"};
   }
+}
+
+// The geotag residuals of the map as written (after drops and the
+// adjustment with priors), in image order.
+std::vector<double> FinalGeoResiduals(const Reconstruction& r) {
+  std::vector<double> residuals;
+  for (const ReconstructionImage& image : r.images) {
+    if (!image.registered || !image.prior_center) continue;
+    residuals.push_back((CameraCenterInWorld(image.cam_from_world) - *image.prior_center).norm());
+  }
+  return residuals;
 }
 
 // The observation of a track whose descriptor has the least summed squared
@@ -329,12 +343,15 @@ BuildResult RunBuild(const BuildOptions& options) {
       origin = result.geo->origin;
       LogInfo() << "geo-registered: " << result.geo->inliers << " of " << result.geo->geotags
                 << " geotags inliers, " << result.geo->rms_error_m << " m rms"
-                << (result.geo->up_prior_applied ? ", up-vector prior applied" : "");
+                << ", up-vector prior: " << UpPriorMethodName(result.geo->up_prior_method) << " ("
+                << result.geo->tilt_correction_deg << " deg)";
       // The other components join the map where their own geotags place
-      // them in the same ENU frame (one camera: calibrated only).
+      // them in the same ENU frame. One video, one camera: where the
+      // intrinsics are refined, the largest component's are kept and the
+      // adjustment below refines them over all.
       GeoRegisterOptions same_origin = options.geo;
       same_origin.origin = origin;
-      for (size_t c = 1; c < sfm.components.size() && front.calibrated; ++c) {
+      for (size_t c = 1; c < sfm.components.size(); ++c) {
         Reconstruction& other = sfm.components[c];
         const GeoRegisterResult placed = GeoRegister(&other, geotags_of(other), same_origin);
         if (!placed.success) {
@@ -352,7 +369,12 @@ BuildResult RunBuild(const BuildOptions& options) {
       BundleAdjustmentOptions adjustment = options.sfm.bundle_adjustment;
       adjustment.use_priors = true;
       result.geo_adjustment = BundleAdjust(&r, {}, adjustment);
+      if (!result.geo_adjustment->success) {
+        LogWarning() << "the adjustment with geotag priors failed ("
+                     << result.geo_adjustment->message << "); the map keeps the similarity's poses";
+      }
       FilterPoints(&r, {}, options.sfm.filter_max_error_px, options.sfm.filter_min_angle_deg);
+      result.final_geo_residuals_m = FinalGeoResiduals(r);
     } else {
       LogWarning() << "not geo-registered: " << result.geo->reason
                    << "; the map stays in the reconstruction's own frame";
@@ -363,9 +385,18 @@ BuildResult RunBuild(const BuildOptions& options) {
             << sfm.components.size() << " component(s)";
   result.seconds_geo = geo_timer.ElapsedSeconds();
 
+  for (size_t i = 0; i < r.images.size(); ++i) {
+    if (r.images[i].registered) continue;
+    ImageOutcome& outcome = result.key_frame_outcomes[i];
+    if (outcome.component > 0) outcome.reason += "; its component is not in the map";
+    LogWarning() << "key frame " << r.images[i].name << " not in the map: " << outcome.reason;
+  }
   result.map = ToMap(r, front, origin);
   const Timer frames_timer;
   result.frames = FrameRegistrar(r, front, options).Run(&result.map);
+  for (const FramePose& pose : result.frames) {
+    if (!pose.registered) LogWarning() << "frame " << pose.name << " not posed: " << pose.reason;
+  }
   result.seconds_frames = frames_timer.ElapsedSeconds();
   result.map.build = NewBuildInfo();
   result.map.build.inputs = DescribeInput(front.input);
@@ -440,8 +471,10 @@ std::string BuildReportJson(const BuildResult& result) {
           {"lat", geo.origin.lat_deg}, {"lon", geo.origin.lon_deg}, {"alt", geo.origin.alt_m}};
       g["scale"] = geo.enu_from_world.scale;
       g["rms_error_m"] = geo.rms_error_m;
-      g["up_prior_applied"] = geo.up_prior_applied;
-      g["residuals_m"] = geo.residuals_m;
+      g["up_prior"] = UpPriorMethodName(geo.up_prior_method);
+      g["tilt_correction_deg"] = geo.tilt_correction_deg;
+      g["residuals_m"] = geo.residuals_m;                     // of the similarity alone
+      g["final_residuals_m"] = result.final_geo_residuals_m;  // of the map as written
     } else {
       g["reason"] = geo.reason;
     }

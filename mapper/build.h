@@ -8,8 +8,8 @@
 //   the map (P3P RANSAC on its matches to the key frames around it) ->
 //   the map (shared/map/map.h) and a JSON build report.
 //
-// The map holds the largest component and, when it is geo-registered and
-// the camera calibrated, every other component its own geotags place in the
+// The map holds the largest component and, when it is geo-registered,
+// every other component its own geotags place in the
 // same ENU frame (their relative placement is then as good as the GPS, not
 // the reconstruction). Frames that are not key frames keep
 // their poses in the report only (the map's key frames are what retrieval
@@ -58,12 +58,14 @@ struct BuildResult {
   std::vector<ImageOutcome> key_frame_outcomes;  // per key frame
   std::optional<GeoRegisterResult> geo;          // when there were geotags
   std::optional<BundleAdjustmentSummary> geo_adjustment;
-  std::vector<FramePose> frames;  // every input frame
+  std::vector<double> final_geo_residuals_m;  // after the adjustment with priors
+  std::vector<FramePose> frames;              // every input frame
   double seconds_front_end = 0, seconds_sfm = 0, seconds_geo = 0, seconds_frames = 0;
 };
 
 // Throws IoError / InputError naming the input, ConfigError for options,
-// Error (exit 1) when nothing could be reconstructed, with the reason.
+// InputError naming the input (exit 3) when nothing could be reconstructed,
+// with the reason.
 BuildResult RunBuild(const BuildOptions& options);
 
 // The build report: inputs, counts per stage, components, geo residuals,

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include "shared/util/error.h"
@@ -28,6 +29,16 @@ using Coefficients = std::array<double, kNumCoefficients>;
 // Below this fraction of the largest distance from the anchor, a camera
 // centre counts as the anchor's own and cannot carry the scale.
 constexpr double kCoincidentCentreFraction = 1e-6;
+
+// Priors whose centres' second principal spread is below this fraction of
+// the first lie near one line, which leaves the roll about it to the
+// upright prior (GeoRegisterOptions::straight_ratio's default).
+constexpr double kStraightPriorRatio = 0.1;
+// The upright prior holds the roll about that line when the cameras' x axes
+// cross it: the mean of their squared component across it (horizontally) at
+// least this (about 6 degrees off the line).
+constexpr double kMinUprightLeverage = 0.01;
+constexpr double kPi = 3.14159265358979323846;
 
 template <typename T>
 using Vector3 = Eigen::Matrix<T, 3, 1>;
@@ -147,6 +158,29 @@ class CenterPriorCost {
  private:
   Eigen::Vector3d prior_;
   Eigen::Vector3d inverse_sigma_;
+};
+
+// The upright prior in sigmas: the z component of the camera's x axis in
+// the world (R^T (1, 0, 0) for R = cam_from_world), the sine of its angle off
+// the horizontal, over sin(sigma).
+class UprightCost {
+ public:
+  explicit UprightCost(double sine_sigma) : inverse_sine_sigma_(1.0 / sine_sigma) {}
+
+  static ceres::CostFunction* Create(double sine_sigma) {
+    return new ceres::AutoDiffCostFunction<UprightCost, 1, 4>(new UprightCost(sine_sigma));
+  }
+
+  template <typename T>
+  bool operator()(const T* rotation, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> cam_from_world(rotation);
+    const Vector3<T> x_in_world = cam_from_world.conjugate() * Vector3<T>(T(1.0), T(0.0), T(0.0));
+    residual[0] = x_in_world.z() * T(inverse_sine_sigma_);
+    return true;
+  }
+
+ private:
+  double inverse_sine_sigma_;
 };
 
 // The adjustment's own copy of the parameters, in a world shifted by
@@ -379,23 +413,64 @@ bool HasPrior(const ReconstructionImage& image, int index) {
   return true;
 }
 
-// Centre priors of the variable images; their number.
-int AddPriors(const Reconstruction& reconstruction, const BundleAdjustmentOptions& options,
-              AdjustmentData* data, ceres::Problem* problem) {
-  if (!options.use_priors) return 0;
-  int count = 0;
+// Centre priors of the variable images; their centres (in the shifted frame).
+std::vector<Eigen::Vector3d> AddPriors(const Reconstruction& reconstruction,
+                                       const BundleAdjustmentOptions& options, AdjustmentData* data,
+                                       ceres::Problem* problem) {
+  std::vector<Eigen::Vector3d> centres;
+  if (!options.use_priors) return centres;
   ceres::LossFunction* loss = new ceres::HuberLoss(options.prior_loss_sigmas);
   for (const int index : data->variable) {
     const ReconstructionImage& image = reconstruction.images[static_cast<size_t>(index)];
     if (!HasPrior(image, index)) continue;
     const Eigen::Vector3d sigma(image.prior_sigma_horizontal_m, image.prior_sigma_horizontal_m,
                                 image.prior_sigma_vertical_m);
-    problem->AddResidualBlock(CenterPriorCost::Create(*image.prior_center - data->origin, sigma),
-                              loss, data->images[static_cast<size_t>(index)].center.data());
-    ++count;
+    centres.emplace_back(*image.prior_center - data->origin);
+    problem->AddResidualBlock(CenterPriorCost::Create(centres.back(), sigma), loss,
+                              data->images[static_cast<size_t>(index)].center.data());
   }
-  if (count == 0) delete loss;
-  return count;
+  if (centres.empty()) delete loss;
+  return centres;
+}
+
+// Upright priors on the variable images (with the centre priors, when on);
+// the cameras' x axes in the world at the start.
+std::vector<Eigen::Vector3d> AddUprightPriors(const BundleAdjustmentOptions& options,
+                                              AdjustmentData* data, ceres::Problem* problem) {
+  std::vector<Eigen::Vector3d> x_axes;
+  if (!options.use_priors || options.upright_sigma_deg == 0.0) return x_axes;
+  ceres::LossFunction* loss = new ceres::HuberLoss(options.prior_loss_sigmas);
+  const double sine_sigma = std::sin(options.upright_sigma_deg * kPi / 180.0);
+  for (const int index : data->variable) {
+    ImageBlock& block = data->images[static_cast<size_t>(index)];
+    x_axes.push_back(block.rotation.conjugate() * Eigen::Vector3d::UnitX());
+    problem->AddResidualBlock(UprightCost::Create(sine_sigma), loss,
+                              block.rotation.coeffs().data());
+  }
+  if (x_axes.empty()) delete loss;
+  return x_axes;
+}
+
+// Whether priors on >= 3 images leave the roll about their line free: their
+// centres near one line (kStraightPriorRatio) and no upright prior across it
+// (a vertical line: the roll is a heading, which no upright prior holds).
+bool PriorsLeaveRollFree(const std::vector<Eigen::Vector3d>& prior_centres,
+                         const std::vector<Eigen::Vector3d>& x_axes) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& c : prior_centres)
+    mean += c / static_cast<double>(prior_centres.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& c : prior_centres) scatter += (c - mean) * (c - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  const Eigen::Vector3d& values = eigen.eigenvalues();  // squared spreads, increasing
+  if (values(1) >= kStraightPriorRatio * kStraightPriorRatio * values(2)) return false;
+  const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(eigen.eigenvectors().col(2));
+  if (x_axes.empty() || !(across.norm() > 1e-3)) return true;
+  double leverage = 0.0;
+  for (const Eigen::Vector3d& x : x_axes) {
+    leverage += std::pow(x.dot(across.normalized()), 2) / static_cast<double>(x_axes.size());
+  }
+  return leverage < kMinUprightLeverage;
 }
 
 // Fixes what neither fixed images nor priors fix (see the header). Two fixed
@@ -403,15 +478,20 @@ int AddPriors(const Reconstruction& reconstruction, const BundleAdjustmentOption
 // the scale about its centre; none leaves all 7, and then the anchor (the first
 // variable image) is held. The scale is held by keeping the next variable
 // image's centre on the sphere about the anchor's centre (the origin) through
-// its current position. Priors on >= 3 variable images fix the whole gauge, on
-// >= 1 the scale left by a single fixed image.
-void FixGauge(int num_priors, AdjustmentData* data, ceres::Problem* problem) {
+// its current position. Priors on >= 3 variable images fix the whole gauge
+// but the roll about a line they lie near, which the upright prior holds or
+// else the anchor's rotation (`roll_free`); on >= 1 they fix the scale left
+// by a single fixed image. True when only the anchor's rotation was held.
+bool FixGauge(int num_priors, bool roll_free, AdjustmentData* data, ceres::Problem* problem) {
   const size_t num_fixed = data->fixed.size();
-  if (num_fixed >= 2 || (num_fixed == 1 && num_priors >= 1) ||
-      (num_fixed == 0 && num_priors >= 3)) {
-    return;
-  }
   const int anchor = AnchorImage(*data);
+  if (num_fixed == 0 && num_priors >= 3) {
+    if (!roll_free) return false;
+    problem->SetParameterBlockConstant(
+        data->images[static_cast<size_t>(anchor)].rotation.coeffs().data());
+    return true;
+  }
+  if (num_fixed >= 2 || (num_fixed == 1 && num_priors >= 1)) return false;
   if (num_fixed == 0) {
     ImageBlock& block = data->images[static_cast<size_t>(anchor)];
     block.anchored = true;
@@ -426,9 +506,10 @@ void FixGauge(int num_priors, AdjustmentData* data, ceres::Problem* problem) {
     ImageBlock& block = data->images[static_cast<size_t>(image)];
     if (image == anchor || !(block.center.norm() > kCoincidentCentreFraction * farthest)) continue;
     problem->SetManifold(block.center.data(), new ceres::SphereManifold<3>);
-    return;
+    return false;
   }
   // Every centre coincides with the anchor's (pure rotation): no scale to hold.
+  return false;
 }
 
 // Points first in the Schur elimination, then poses and intrinsics.
@@ -537,6 +618,10 @@ void BundleAdjustmentOptions::Check() const {
   CheckOption(std::isfinite(prior_loss_sigmas) && prior_loss_sigmas > 0.0,
               "BundleAdjustmentOptions.prior_loss_sigmas must be positive, got " +
                   std::to_string(prior_loss_sigmas));
+  CheckOption(
+      std::isfinite(upright_sigma_deg) && upright_sigma_deg >= 0.0 && upright_sigma_deg < 90.0,
+      "BundleAdjustmentOptions.upright_sigma_deg must be in [0, 90), got " +
+          std::to_string(upright_sigma_deg));
   CheckOption(max_iterations >= 1, "BundleAdjustmentOptions.max_iterations must be >= 1, got " +
                                        std::to_string(max_iterations));
   CheckOption(std::isfinite(function_tolerance) && function_tolerance >= 0.0,
@@ -566,7 +651,13 @@ BundleAdjustmentSummary BundleAdjust(Reconstruction* reconstruction,
   const std::vector<ceres::ResidualBlockId> reprojections =
       AddReprojections(*reconstruction, options, &data, &intrinsics, &problem);
   if (refine) ConfigureIntrinsics(options, &intrinsics, &problem);
-  FixGauge(AddPriors(*reconstruction, options, &data, &problem), &data, &problem);
+  const std::vector<Eigen::Vector3d> prior_centres =
+      AddPriors(*reconstruction, options, &data, &problem);
+  const std::vector<Eigen::Vector3d> x_axes = AddUprightPriors(options, &data, &problem);
+  const int num_priors = static_cast<int>(prior_centres.size());
+  result.upright_residuals = static_cast<int>(x_axes.size());
+  result.rotation_held = FixGauge(
+      num_priors, num_priors >= 3 && PriorsLeaveRollFree(prior_centres, x_axes), &data, &problem);
   ceres::Solver::Options solver_options = SolverOptions(options, data.variable.size());
   SetOrdering(data, &problem, &solver_options);
 

@@ -4,14 +4,29 @@
 // (shared/camera/camera.h, distortion included), plus optional camera-centre
 // priors (geotags after geo-registration), as COLMAP 3.11 and OpenSfM do.
 //
+// Upright prior (with the centre priors only, when the world is ENU): the
+// cameras are held without roll, so each variable image's x axis (image
+// right) in the world should be horizontal; the residual is its z component
+// (the sine of its angle off the horizontal) over sin(upright_sigma_deg).
+// This is OpenSfM's "no roll" assumption as a soft term: it holds the
+// vertical that geo-registration levelled while the priors pull on the
+// centres, whose altitudes (GPS) would otherwise tilt the map by degrees on a
+// narrow track.
+//
 // Gauge: without priors the first variable image's pose is held fixed and so
 // is the distance from it to the second variable image's centre (scale); with
-// priors on at least three images the priors fix the gauge and every pose is
-// free. Local adjustment: only `variable_images` and the points they observe
-// move; every other registered image observing those points is held fixed.
-// Two such fixed images fix the gauge by themselves; a single one fixes all
-// but the scale about its centre, which is then held by the distance from it
-// to the first variable image (unless a variable image has a prior).
+// priors on at least three images the priors fix translation, scale and
+// heading, and the tilt too unless their centres lie near one line: the roll
+// about that line is then held by the upright prior where the cameras' x
+// axes cross the line (with one heading together with the line's slope from
+// the priors: a slope error e becomes a roll of e cot(angle of the x axes to
+// the line)), and otherwise by holding the first variable image's rotation
+// (its centre stays free). Local adjustment: only `variable_images`
+// and the points they observe move; every other registered image observing
+// those points is held fixed. Two such fixed images fix the gauge by
+// themselves; a single one fixes all but the scale about its centre, which
+// is then held by the distance from it to the first variable image (unless a
+// variable image has a prior).
 //
 // Parameterisation: each pose as its rotation (cam_from_world, on
 // ceres::EigenQuaternionManifold) and its centre in a world shifted to the
@@ -50,6 +65,12 @@ struct BundleAdjustmentOptions {
   // sigmas so that a wrong geotag cannot pull the map.
   bool use_priors = false;
   double prior_loss_sigmas = 3.0;
+  // The upright prior's sigma (degrees of roll; the same Huber loss in
+  // sigmas), on every variable image when use_priors is on; 0: off. Against
+  // GPS altitudes it must be tight: on the simulated street of 16 key frames
+  // (a U-turn, true roll 0) 5 degrees left the map tilted by 1.0 degree, 2 by
+  // 0.3 and 1 by 0.2; hand-held phones roll a few degrees.
+  double upright_sigma_deg = 2.0;
   int max_iterations = 100;
   double function_tolerance = 1e-6;
   int num_threads = 1;  // Ceres' multi-threaded solvers are not deterministic
@@ -60,7 +81,9 @@ struct BundleAdjustmentSummary {
   bool success = false;
   std::string message;  // Ceres' termination message
   int iterations = 0;
-  int residuals = 0;                                // reprojection residual blocks
+  int residuals = 0;           // reprojection residual blocks
+  int upright_residuals = 0;   // upright prior residual blocks
+  bool rotation_held = false;  // a rotation held for the roll about collinear priors
   double initial_rms_px = 0.0, final_rms_px = 0.0;  // unrobustified, over observations
 };
 

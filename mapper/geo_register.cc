@@ -1,5 +1,6 @@
 #include "mapper/geo_register.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 
@@ -30,6 +32,16 @@ constexpr double kCollinearRatio = 1e-6;
 // The mean of the cameras' unit down vectors must be at least this long for
 // the up prior to mean anything (cameras that agree roughly on "down").
 constexpr double kMinDownCoherence = 0.3;
+// Levelling needs the smallest eigenvalue of the x axes' scatter well apart
+// from the second (else the vertical is no clear direction): at most this
+// fraction of it.
+constexpr double kMaxLevelEigenRatio = 0.25;
+// The horizontal spread (m^2, summed) the inliers need for the heading refit
+// after levelling, relative to their 3D spread.
+constexpr double kMinHorizontalSpread = 1e-6;
+constexpr double kPi = 3.14159265358979323846;
+
+double Degrees(double radians) { return radians * 180.0 / kPi; }
 
 // For figures in reasons.
 double Round2(double value) { return std::round(100.0 * value) / 100.0; }
@@ -206,6 +218,96 @@ Sim3d RotateAboutLine(const Sim3d& enu_from_world, const Eigen::Vector3d& axis,
   return result;
 }
 
+// The map's up direction in the world under `enu_from_world`.
+Eigen::Vector3d UpInWorld(const Sim3d& enu_from_world) {
+  return enu_from_world.rotation.inverse() * Eigen::Vector3d::UnitZ();
+}
+
+// Levelling's vertical in ENU under `enu_from_world` (see the options): the
+// direction most orthogonal to the registered cameras' x axes, pointing
+// against their mean down vector. Nullopt when the x axes do not span a
+// plane, the cameras are not upright, or their down vectors do not tell up
+// from down.
+std::optional<Eigen::Vector3d> LevelledVertical(const Reconstruction& reconstruction,
+                                                const Sim3d& enu_from_world,
+                                                const GeoRegisterOptions& options) {
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  int count = 0;
+  for (const ReconstructionImage& image : reconstruction.images) {
+    if (!image.registered) continue;
+    const Eigen::Vector3d x = enu_from_world.rotation *
+                              (image.cam_from_world.rotation.inverse() * Eigen::Vector3d::UnitX());
+    scatter += x * x.transpose();
+    ++count;
+  }
+  if (count < 3) return std::nullopt;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter / count);
+  const Eigen::Vector3d& values = eigen.eigenvalues();  // increasing
+  const double max_roll = std::sin(options.level_max_roll_deg * kPi / 180.0);
+  if (!(values(1) >= options.level_min_spread) || values(0) > kMaxLevelEigenRatio * values(1) ||
+      values(0) > max_roll * max_roll) {
+    return std::nullopt;
+  }
+  const Eigen::Vector3d vertical = eigen.eigenvectors().col(0).normalized();
+  const double along_down = vertical.dot(MeanDownInEnu(reconstruction, enu_from_world));
+  if (!(std::abs(along_down) >= kMinDownCoherence)) return std::nullopt;
+  return along_down < 0.0 ? vertical : Eigen::Vector3d(-vertical);
+}
+
+// `enu_from_world` levelled: turned by the smallest rotation taking
+// `vertical` (in ENU) to +z, then heading, scale and translation refitted to
+// the inliers' geotags with the vertical held (OpenSfM's orientation-prior
+// alignment): the least-squares 2D similarity of the horizontal positions
+// and the mean height offset. Nullopt when the inliers have no horizontal
+// spread to fit the heading to.
+std::optional<Sim3d> Level(const Sim3d& enu_from_world, const Eigen::Vector3d& vertical,
+                           const std::vector<Eigen::Vector3d>& in_world,
+                           const std::vector<Eigen::Vector3d>& in_enu,
+                           const std::vector<char>& inlier_mask) {
+  const Eigen::Quaterniond level =
+      Eigen::Quaterniond::FromTwoVectors(vertical, Eigen::Vector3d::UnitZ());
+  Sim3d levelled = enu_from_world;
+  levelled.rotation = (level * enu_from_world.rotation).normalized();
+  levelled.translation = level * enu_from_world.translation;  // refitted below
+  std::vector<Eigen::Vector3d> from;
+  std::vector<Eigen::Vector3d> to;
+  for (size_t k = 0; k < in_world.size(); ++k) {
+    if (!inlier_mask[k]) continue;
+    from.push_back(levelled * in_world[k]);
+    to.push_back(in_enu[k]);
+  }
+  Eigen::Vector3d mean_from = Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean_to = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < from.size(); ++k) {
+    mean_from += from[k] / static_cast<double>(from.size());
+    mean_to += to[k] / static_cast<double>(from.size());
+  }
+  // With p, q the centred horizontal positions: q ~ (a + ib) p as complex
+  // numbers, a = sum p.q / sum |p|^2, b = sum p x q / sum |p|^2.
+  double spread = 0.0, spread_3d = 0.0, a = 0.0, b = 0.0;
+  for (size_t k = 0; k < from.size(); ++k) {
+    const Eigen::Vector2d p = (from[k] - mean_from).head<2>();
+    const Eigen::Vector2d q = (to[k] - mean_to).head<2>();
+    spread += p.squaredNorm();
+    spread_3d += (from[k] - mean_from).squaredNorm();
+    a += p.dot(q);
+    b += p.x() * q.y() - p.y() * q.x();
+  }
+  if (!(spread > kMinHorizontalSpread * spread_3d) || !(std::hypot(a, b) > 0.0)) {
+    return std::nullopt;
+  }
+  const double scale = std::hypot(a, b) / spread;
+  const Eigen::Quaterniond heading(Eigen::AngleAxisd(std::atan2(b, a), Eigen::Vector3d::UnitZ()));
+  // enu = scale * heading * levelled(world) + shift.
+  const Eigen::Vector3d shift = mean_to - scale * (heading * mean_from);
+  Sim3d result;
+  result.scale = scale * levelled.scale;
+  result.rotation = (heading * levelled.rotation).normalized();
+  result.translation = scale * (heading * levelled.translation) + shift;
+  if (!result.translation.allFinite() || !(result.scale > 0.0)) return std::nullopt;
+  return result;
+}
+
 // The robust similarity enu_from_world of the centres to their geotags:
 // Umeyama in RANSAC, or the line model when the centres are collinear
 // (`*collinear` says which). Nullopt with `*reason` on failure.
@@ -239,28 +341,29 @@ std::optional<Sim3RansacResult> FitSimilarity(const std::vector<Eigen::Vector3d>
   return fit;
 }
 
-// The up-vector prior on result->enu_from_world, when the options and the
-// inliers' track (their centres as the similarity places them) call for it.
-// False with a reason when the roll is unobservable and the prior cannot
+// The roll about the track on result->enu_from_world, when the options and
+// the inliers' track (their centres as the similarity places them) call for
+// it. False with a reason when the roll is unobservable and the prior cannot
 // fix it (collinear centres); a near-straight track the prior cannot help
 // keeps the similarity's own roll.
-bool UpPrior(const Reconstruction& reconstruction, const std::vector<Eigen::Vector3d>& in_world,
-             const std::vector<char>& inlier_mask, bool collinear,
-             const GeoRegisterOptions& options, GeoRegisterResult* result) {
+bool RollAboutTrack(const Reconstruction& reconstruction,
+                    const std::vector<Eigen::Vector3d>& in_world,
+                    const std::vector<char>& inlier_mask, bool collinear,
+                    const GeoRegisterOptions& options, GeoRegisterResult* result) {
   std::vector<Eigen::Vector3d> inliers_in_enu;
   for (size_t k = 0; k < in_world.size(); ++k) {
     if (inlier_mask[k]) inliers_in_enu.push_back(result->enu_from_world * in_world[k]);
   }
   const PrincipalAxes track = ComputePrincipalAxes(inliers_in_enu);
   const bool straight = track.singular(1) < options.straight_ratio * track.singular(0);
-  if (!options.up_prior || !(options.force_up_prior || collinear || straight)) return true;
+  if (!(options.force_up_prior || collinear || straight)) return true;
   const Eigen::Vector3d down = MeanDownInEnu(reconstruction, result->enu_from_world);
   const std::optional<double> angle =
       down.norm() >= kMinDownCoherence ? UpPriorAngle(track.axis, down) : std::nullopt;
   if (angle) {
     result->enu_from_world =
         RotateAboutLine(result->enu_from_world, track.axis, track.centroid, *angle);
-    result->up_prior_applied = true;
+    result->up_prior_method = UpPriorMethod::kRollAboutTrack;
     return true;
   }
   if (!collinear) return true;
@@ -272,6 +375,32 @@ bool UpPrior(const Reconstruction& reconstruction, const std::vector<Eigen::Vect
       "the vertical is " +
       FormatShortest(Round2(std::abs(track.axis.z())));
   return false;
+}
+
+// The up-vector prior on result->enu_from_world (see the options):
+// levelling from the cameras where they allow it, else the roll about a
+// straight track. False with a reason when collinear centres leave the roll
+// unobservable and neither fixes it.
+bool UpPrior(const Reconstruction& reconstruction, const std::vector<Eigen::Vector3d>& in_world,
+             const std::vector<Eigen::Vector3d>& in_enu, const std::vector<char>& inlier_mask,
+             bool collinear, const GeoRegisterOptions& options, GeoRegisterResult* result) {
+  if (!options.up_prior) return true;  // collinear centres were refused already
+  const Sim3d similarity = result->enu_from_world;
+  const std::optional<Eigen::Vector3d> vertical =
+      options.level_from_cameras ? LevelledVertical(reconstruction, similarity, options)
+                                 : std::nullopt;
+  const std::optional<Sim3d> levelled =
+      vertical ? Level(similarity, *vertical, in_world, in_enu, inlier_mask) : std::nullopt;
+  if (levelled) {
+    result->enu_from_world = *levelled;
+    result->up_prior_method = UpPriorMethod::kLevelFromCameras;
+  } else if (!RollAboutTrack(reconstruction, in_world, inlier_mask, collinear, options, result)) {
+    return false;
+  }
+  result->up_prior_applied = result->up_prior_method != UpPriorMethod::kNone;
+  const double cosine = UpInWorld(similarity).dot(UpInWorld(result->enu_from_world));
+  result->tilt_correction_deg = Degrees(std::acos(std::clamp(cosine, -1.0, 1.0)));
+  return true;
 }
 
 // Moves the reconstruction into ENU and sets the geotag priors (cleared on
@@ -297,6 +426,18 @@ void Apply(const Sim3d& enu_from_world, const std::vector<std::optional<Geotag>>
 
 }  // namespace
 
+const char* UpPriorMethodName(UpPriorMethod method) {
+  switch (method) {
+    case UpPriorMethod::kNone:
+      return "none";
+    case UpPriorMethod::kLevelFromCameras:
+      return "level_from_cameras";
+    case UpPriorMethod::kRollAboutTrack:
+      return "roll_about_track";
+  }
+  return "unknown";
+}
+
 void GeoRegisterOptions::Check() const {
   if (origin) {
     try {
@@ -310,6 +451,12 @@ void GeoRegisterOptions::Check() const {
                   std::to_string(max_error_m));
   CheckOption(min_geotags >= 3,
               "GeoRegisterOptions.min_geotags must be >= 3, got " + std::to_string(min_geotags));
+  CheckOption(level_min_spread > 0.0 && level_min_spread <= 0.5,
+              "GeoRegisterOptions.level_min_spread must be in (0, 0.5], got " +
+                  std::to_string(level_min_spread));
+  CheckOption(level_max_roll_deg > 0.0 && level_max_roll_deg < 90.0,
+              "GeoRegisterOptions.level_max_roll_deg must be in (0, 90), got " +
+                  std::to_string(level_max_roll_deg));
   CheckOption(
       straight_ratio > 0.0 && straight_ratio <= 1.0,
       "GeoRegisterOptions.straight_ratio must be in (0, 1], got " + std::to_string(straight_ratio));
@@ -359,7 +506,7 @@ GeoRegisterResult GeoRegister(Reconstruction* reconstruction,
   if (!fit) return result;
   result.inliers = static_cast<int>(fit->num_inliers);
   result.enu_from_world = fit->b_from_a;
-  if (!UpPrior(*reconstruction, in_world, fit->inlier_mask, collinear, options, &result)) {
+  if (!UpPrior(*reconstruction, in_world, in_enu, fit->inlier_mask, collinear, options, &result)) {
     return result;
   }
 

@@ -57,14 +57,15 @@ double LargestAngleDeg(const Reconstruction& r, const ReconstructionPoint& point
 
 class Mapper {
  public:
-  Mapper(const Reconstruction& images, const Correspondences& graph,
-         const std::vector<ImagePair>& pairs, const IncrementalSfmOptions& options,
-         std::vector<ImageOutcome>* outcomes)
-      : r_(images), graph_(graph), options_(options), outcomes_(*outcomes) {
+  // `images` with nothing registered yet.
+  Mapper(Reconstruction images, const Correspondences& graph, const std::vector<ImagePair>& pairs,
+         const IncrementalSfmOptions& options, std::vector<ImageOutcome>* outcomes)
+      : r_(std::move(images)), graph_(graph), options_(options), outcomes_(*outcomes) {
     for (const ImagePair& pair : pairs) {
-      if (pair.loop)
+      if (pair.loop) {
         loop_pairs_.insert(
             {std::min(pair.image1, pair.image2), std::max(pair.image1, pair.image2)});
+      }
     }
     for (ReconstructionImage& image : r_.images) {
       image.registered = false;
@@ -76,7 +77,8 @@ class Mapper {
 
   // Two-view start from `pair`; false (with the reason logged) when its
   // geometry is unusable.
-  bool Initialize(const ImagePair& pair, int component, SfmComponentReport* report) {
+  bool Initialize(const ImagePair& pair, int component, double min_angle_deg,
+                  SfmComponentReport* report) {
     std::vector<Eigen::Vector2d> pixels1, pixels2;
     for (const FeatureMatch& m : pair.matches) {
       pixels1.push_back(r_.Pixel({pair.image1, m.index1}));
@@ -92,9 +94,9 @@ class Mapper {
       LogInfo() << "initial pair " << names << " rejected: " << pose.reason;
       return false;
     }
-    if (pose.median_triangulation_angle_deg < options_.init_min_angle_deg) {
+    if (pose.median_triangulation_angle_deg < min_angle_deg) {
       LogInfo() << "initial pair " << names << " rejected: median triangulation angle "
-                << pose.median_triangulation_angle_deg << " deg < " << options_.init_min_angle_deg;
+                << pose.median_triangulation_angle_deg << " deg < " << min_angle_deg;
       return false;
     }
     ReconstructionImage& first = r_.images[static_cast<size_t>(pair.image1)];
@@ -124,8 +126,8 @@ class Mapper {
     report->initial_angle_deg = pose.median_triangulation_angle_deg;
     for (const int image : {pair.image1, pair.image2}) {
       outcomes_[static_cast<size_t>(image)] = {
-          component, "initial pair of component " + std::to_string(component) + " (" +
-                         std::to_string(pose.num_inliers) + " inliers, median angle " +
+          component, "initial pair (" + std::to_string(pose.num_inliers) +
+                         " inliers, median angle " +
                          std::to_string(pose.median_triangulation_angle_deg) + " deg)"};
     }
     LogInfo() << "component " << component << ": initial pair " << names << ", " << pose.num_inliers
@@ -189,7 +191,7 @@ class Mapper {
       }
       outcomes_[i].reason = "not registered: its matches reach " +
                             std::to_string(CorrespondencesTo3d(static_cast<int>(i)).size()) +
-                            " points of component " + std::to_string(component) + ", fewer than " +
+                            " triangulated points, fewer than " +
                             std::to_string(options_.min_registration_inliers);
     }
     return registered;
@@ -404,6 +406,12 @@ double MeanErrorPx(const Reconstruction& r) {
   return n > 0 ? sum / static_cast<double>(n) : 0.0;
 }
 
+void Summarize(const Reconstruction& r, SfmComponentReport* report) {
+  report->images = r.NumRegistered();
+  report->points = r.points.size();
+  report->mean_error_px = MeanErrorPx(r);
+}
+
 }  // namespace
 
 void IncrementalSfmOptions::Check() const {
@@ -414,6 +422,8 @@ void IncrementalSfmOptions::Check() const {
   CheckOption(init_min_inliers >= 8, "sfm init_min_inliers must be >= 8");
   CheckOption(init_min_angle_deg >= 0 && init_min_angle_deg < 90,
               "sfm init_min_angle_deg must be in [0, 90)");
+  CheckOption(init_fallback_angle_deg >= 0 && init_fallback_angle_deg <= init_min_angle_deg,
+              "sfm init_fallback_angle_deg must be in [0, init_min_angle_deg]");
   CheckOption(min_registration_inliers >= 4, "sfm min_registration_inliers must be >= 4");
   CheckOption(filter_max_error_px > 0, "sfm filter_max_error_px must be > 0");
   CheckOption(filter_min_angle_deg >= 0 && filter_min_angle_deg < 90,
@@ -472,12 +482,16 @@ IncrementalSfmResult RunIncrementalSfm(const Reconstruction& images,
       by_inliers.push_back(&pair);
     }
   }
-  std::stable_sort(
-      by_inliers.begin(), by_inliers.end(),
-      [](const ImagePair* a, const ImagePair* b) { return a->matches.size() > b->matches.size(); });
-  Progress progress("images registered", images.images.size());
+  // Sequential pairs first (a loop candidate may be repeated structure),
+  // each kind by inliers.
+  std::stable_sort(by_inliers.begin(), by_inliers.end(),
+                   [](const ImagePair* a, const ImagePair* b) {
+                     return a->loop != b->loop ? !a->loop : a->matches.size() > b->matches.size();
+                   });
+  Progress progress("images registered (components kept)", images.images.size());
   std::set<std::pair<int, int>> tried;
   std::vector<std::pair<Reconstruction, SfmComponentReport>> found;
+  double min_angle_deg = options.init_min_angle_deg;
   while (true) {
     const int component = static_cast<int>(found.size());
     Mapper mapper(images, graph, pairs, options, &result.outcomes);
@@ -489,24 +503,40 @@ IncrementalSfmResult RunIncrementalSfm(const Reconstruction& images,
           !tried.insert({pair->image1, pair->image2}).second) {
         continue;
       }
-      if (mapper.Initialize(*pair, component, &report)) {
+      if (mapper.Initialize(*pair, component, min_angle_deg, &report)) {
         started = true;
         break;
       }
+    }
+    if (!started && found.empty() && min_angle_deg > options.init_fallback_angle_deg) {
+      // Forward motion (a walk, a drive) gives small median angles: no
+      // component yet, so try again with the fallback angle.
+      LogInfo() << "no initial pair reaches a median angle of " << min_angle_deg
+                << " deg; trying again with " << options.init_fallback_angle_deg << " deg";
+      min_angle_deg = options.init_fallback_angle_deg;
+      tried.clear();
+      continue;
     }
     if (!started) break;
     progress.Advance(2);
     mapper.RegisterImages(component, &report, &progress);  // ends adjusted and retriangulated
     Reconstruction& r = mapper.reconstruction();
-    report.images = r.NumRegistered();
-    report.points = r.points.size();
-    report.mean_error_px = MeanErrorPx(r);
+    Summarize(r, &report);
+    if (report.images < options.min_component_images) {
+      // Too small to keep: its images are free for the components after it.
+      for (ImageOutcome& outcome : result.outcomes) {
+        if (outcome.component != component) continue;
+        outcome = {-1, "its component had " + std::to_string(report.images) +
+                           " images, fewer than " + std::to_string(options.min_component_images)};
+      }
+      continue;
+    }
     LogInfo() << "component " << component << ": " << report.images << " images, " << report.points
               << " points, mean error " << report.mean_error_px << " px";
     found.emplace_back(std::move(r), report);
   }
   progress.Finish();
-  // Largest first; small components are dropped (their images unregistered).
+  // Largest first.
   std::vector<size_t> order(found.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
@@ -516,25 +546,19 @@ IncrementalSfmResult RunIncrementalSfm(const Reconstruction& images,
   });
   std::vector<int> new_index(found.size(), -1);
   for (const size_t i : order) {
-    if (found[i].second.images < options.min_component_images) continue;
     new_index[i] = static_cast<int>(result.components.size());
     result.components.push_back(std::move(found[i].first));
     result.reports.push_back(found[i].second);
   }
   for (ImageOutcome& outcome : result.outcomes) {
-    if (outcome.component < 0) continue;
-    const int old = outcome.component;
-    outcome.component = new_index[static_cast<size_t>(old)];
-    if (outcome.component < 0) {
-      outcome.reason = "dropped: its component had fewer than " +
-                       std::to_string(options.min_component_images) + " images";
-    }
+    if (outcome.component >= 0)
+      outcome.component = new_index[static_cast<size_t>(outcome.component)];
   }
   if (result.components.empty()) {
-    result.reason = by_inliers.empty()
-                        ? "no verified pair has " + std::to_string(options.init_min_inliers) +
-                              " matches for an initial pair"
-                        : "no initial pair had a usable relative pose (see the log)";
+    result.reason = by_inliers.empty() ? "no linked key-frame pair has " +
+                                             std::to_string(options.init_min_inliers) +
+                                             " matches for an initial pair"
+                                       : "no initial pair had a usable relative pose (see the log)";
   }
   return result;
 }

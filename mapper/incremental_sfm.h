@@ -2,10 +2,9 @@
 // shape of COLMAP's incremental mapper (Schoenberger and Frahm 2016):
 //
 //   1. Initial pair: of the verified pairs with at least init_min_inliers,
-//      in order of inliers, the first whose relative pose (five-point
-//      RANSAC, shared/estimators/two_view.h) has a median triangulation
-//      angle of at least init_min_angle_deg; its inliers are triangulated
-//      and the two views bundle-adjusted.
+//      sequential before loop candidates and each in order of inliers, the first whose relative
+//      pose (five-point RANSAC, shared/estimators/two_view.h) has a median triangulation angle of
+//      at least init_min_angle_deg; its inliers are triangulated and the two views bundle-adjusted.
 //   2. Next image: the unregistered image that sees the most triangulated
 //      points through its verified matches; P3P RANSAC with refinement
 //      (shared/estimators/absolute_pose.h), on the matches of sequential
@@ -24,8 +23,8 @@
 //   When no image registers any more, the component is closed and a new one
 //   starts from the remaining images, while an initial pair remains.
 //
-// The world frame of each component is its own (first image at the origin,
-// unit distance to the second).
+// The world frame of each component is its own (the initial pair's first
+// image at the origin, unit distance to the second, before adjustment).
 #pragma once
 
 #include <string>
@@ -47,7 +46,10 @@ struct IncrementalSfmOptions {
     return defaults;
   }();
   int init_min_inliers = 50;
-  double init_min_angle_deg = 2.0;
+  double init_min_angle_deg = 5.0;
+  // When no pair reaches it (forward motion), the first component may start
+  // from a pair of at least this median angle.
+  double init_fallback_angle_deg = 1.0;
   AbsolutePoseOptions absolute_pose;  // P3P RANSAC at 4 px, Huber refinement
   int min_registration_inliers = 15;
   TriangulationOptions triangulation;  // 1.5 degrees, 4 px
@@ -56,7 +58,7 @@ struct IncrementalSfmOptions {
   int local_ba_images = 6;             // the new image and this many - 1 neighbours
   int global_ba_every = 10;            // registrations between global adjustments
   BundleAdjustmentOptions bundle_adjustment;
-  int min_component_images = 3;  // smaller components are dropped
+  int min_component_images = 3;  // smaller components free their images for later ones
   uint64_t seed = 1;
   void Check() const;  // throws ConfigError naming the field
 };

@@ -21,6 +21,13 @@ std::vector<KeyFrameChoice> SelectKeyFrames(
   if (num_frames <= 0) return keys;
   keys.push_back({0, -1, -1, false, "first frame"});
   if (on_key_frame) on_key_frame(keys.back());
+  if (options.every_frame) {
+    for (int frame = 1; frame < num_frames; ++frame) {
+      keys.push_back({frame, -1, -1, false, "every frame is a key frame (every_frame)"});
+      if (on_key_frame) on_key_frame(keys.back());
+    }
+    return keys;
+  }
   while (keys.back().frame + 1 < num_frames) {
     const int last = keys.back().frame;
     // A segment starts afresh: its first key frame has none before it.

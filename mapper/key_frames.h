@@ -33,7 +33,10 @@ struct KeyFrameOptions {
   int min_shared_last = 200;   // M
   int min_shared_before = 60;  // N (no condition for the second key frame)
   int patience = 30;           // failing frames in a row that end a search; 0: no limit
-  void Check() const;          // throws ConfigError naming the field
+  // Every frame a key frame, the rule aside: for image collections whose
+  // neighbours are far apart already (fountain-P11, a ring around an object).
+  bool every_frame = false;
+  void Check() const;  // throws ConfigError naming the field
 };
 
 struct KeyFrameChoice {

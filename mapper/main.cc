@@ -50,6 +50,8 @@ void AddFrontEndOptions(CLI::App& command, FrontEndOptions& options) {
       .add_option("--patience", options.key_frames.patience,
                   "Stop a key-frame search after this many failing frames (0: search to the end)")
       ->capture_default_str();
+  command.add_flag("--every-frame", options.key_frames.every_frame,
+                   "Every frame a key frame (image collections with wide baselines already)");
   command
       .add_option("--min-per-cell", options.features.min_per_cell,
                   "SIFT features kept per grid cell where there is texture")
@@ -107,7 +109,13 @@ int RunBuildCommand(const BuildOptions& options, const std::string& output,
   if (!report_path.empty()) CheckOutputFolder(report_path);
   CheckExportOutputs(exports, true);
   const BuildResult result = RunBuild(options);
-  CheckExportOutputs(exports, result.map.origin.has_value());
+  // A build whose geo-registration failed keeps its map and report; only
+  // the GeoJSON, which needs WGS84, is left out.
+  ExportOptions possible = exports;
+  if (!result.map.origin && !possible.geojson_path.empty()) {
+    LogWarning() << "the map is not geo-registered: " << possible.geojson_path << " not written";
+    possible.geojson_path.clear();
+  }
   WriteMap(output, result.map);
   LogInfo() << "wrote " << output << ": " << result.map.key_frames.size() << " key frames, "
             << result.map.landmarks.size() << " landmarks";
@@ -115,7 +123,7 @@ int RunBuildCommand(const BuildOptions& options, const std::string& output,
     WriteFileAtomically(report_path, BuildReportJson(result));
     LogInfo() << "wrote " << report_path;
   }
-  PrintWritten(ExportMap(result.map, exports, output));
+  PrintWritten(ExportMap(result.map, possible, output));
   return kExitSuccess;
 }
 
@@ -133,8 +141,13 @@ int RunAlign(const std::string& map_path, const std::string& reference, const st
   out["rms_error"] = result.rms_error;
   out["scale"] = result.reference_from_map.scale;
   nlohmann::json residuals = nlohmann::json::object();
-  for (size_t i = 0; i < result.names.size(); ++i) residuals[result.names[i]] = result.residuals[i];
+  nlohmann::json rotations = nlohmann::json::object();
+  for (size_t i = 0; i < result.names.size(); ++i) {
+    residuals[result.names[i]] = result.residuals[i];
+    rotations[result.names[i]] = result.rotation_errors_deg[i];
+  }
   out["residuals"] = residuals;
+  out["rotation_errors_deg"] = rotations;
   std::cout << out.dump(2) << "\n";
   return kExitSuccess;
 }

@@ -23,3 +23,4 @@ bimodal_test(incremental_sfm_test LABEL unit SOURCES incremental_sfm_test.cc
 bimodal_test(build_test LABEL unit SOURCES build_test.cc
   DEPS bimodal::mapper_lib bimodal::simulator nlohmann_json::nlohmann_json)
 add_dependencies(build_test mapper)
+bimodal_test(build_realdata_test LABEL realdata SOURCES build_realdata_test.cc DEPS bimodal::mapper_lib)

@@ -4,6 +4,8 @@
 // command's refusal to lose an existing map.
 #include "mapper/build.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -88,8 +90,25 @@ TEST_F(BuildTest, KeyFramesLandOnTheTruePosesInWgs84) {
     estimated.push_back(in_truth_frame);
     reference.push_back(expected);
   }
+  // The map is level: the up direction each camera sees agrees with the
+  // truth's within the upright prior's 2-degree sigma (median; the two ENU
+  // frames are some ten metres apart, a rotation of 1e-6 degrees).
+  std::map<std::string, Eigen::Quaterniond> true_rotation;
+  for (const KeyFrame& frame : ReadColmapText(Path("truth/frames")).key_frames) {
+    true_rotation[frame.name] = frame.cam_from_map.rotation;
+  }
+  std::vector<double> vertical_deg;
+  for (const KeyFrame& frame : map.key_frames) {
+    const Eigen::Vector3d up = frame.cam_from_map.rotation * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d true_up = true_rotation.at(frame.name) * Eigen::Vector3d::UnitZ();
+    vertical_deg.push_back(std::acos(std::clamp(up.dot(true_up), -1.0, 1.0)) * 180.0 / M_PI);
+  }
+  std::sort(vertical_deg.begin(), vertical_deg.end());
+  const double vertical_median = vertical_deg[vertical_deg.size() / 2];
   std::cout << "[ measured ] " << map.key_frames.size() << " key frames, " << map.landmarks.size()
-            << " landmarks; worst key-frame horizontal error " << worst_horizontal << " m\n";
+            << " landmarks; worst key-frame horizontal error " << worst_horizontal
+            << " m; vertical error median " << vertical_median << " deg\n";
+  EXPECT_LT(vertical_median, 2.0);
   // The geotags' GPS error is 3 m (1 sigma) and correlated over seconds, so
   // the whole map may sit about that far off; 9 m is three sigmas.
   EXPECT_LT(worst_horizontal, 9.0);

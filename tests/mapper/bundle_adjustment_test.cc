@@ -37,6 +37,7 @@
 namespace bimodal {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
 constexpr double kNoisePx = 0.5;
 constexpr double kCentreToleranceM = 0.04;
 constexpr double kConvergenceToleranceM = 1e-4;
@@ -249,26 +250,15 @@ TEST(BundleAdjustmentTest, CauchyLossResistsOutliers) {
   EXPECT_LT(centre_error, kCentreToleranceM);
 }
 
-// Cameras of the street yawed and pitched by up to ~10 degrees and the scene
-// seen again through `camera` with noise: with every rotation equal the focal
-// length trades exactly against depth (z -> s z, f -> s f), so the intrinsics
-// need rotations that differ.
-testing::SyntheticScene TurnedStreet(const Camera& camera, Random* random) {
-  testing::SyntheticSceneOptions options = StreetOptions(10);
-  options.pixel_noise_sigma_px = 0.0;
-  testing::SyntheticScene scene = testing::MakeSyntheticScene(options);
-  scene.camera = camera;
-  scene.observations.clear();
-  for (size_t i = 0; i < scene.cam_from_world.size(); ++i) {
-    Rigid3d& pose = scene.cam_from_world[i];
-    const Eigen::Vector3d centre = CameraCenterInWorld(pose);
-    const double yaw = (i % 2 == 0 ? 1.0 : -1.0) * random->Uniform(0.1, 0.35);
-    const double pitch = random->Uniform(-0.15, 0.15);
-    pose.rotation = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) *
-                    Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()) * pose.rotation;
-    pose.translation = -(pose.rotation * centre);
-    for (size_t j = 0; j < scene.points_in_world.size(); ++j) {
-      const Eigen::Vector3d in_cam = pose * scene.points_in_world[j];
+// The scene seen again through `camera` with pixel noise, after its poses
+// changed.
+void Reproject(const Camera& camera, Random* random, testing::SyntheticScene* scene) {
+  scene->camera = camera;
+  scene->observations.clear();
+  for (size_t i = 0; i < scene->cam_from_world.size(); ++i) {
+    const Rigid3d& pose = scene->cam_from_world[i];
+    for (size_t j = 0; j < scene->points_in_world.size(); ++j) {
+      const Eigen::Vector3d in_cam = pose * scene->points_in_world[j];
       // In front and well inside the distortion's monotonic range.
       if (in_cam.z() < 0.1 || in_cam.head<2>().squaredNorm() > 1.2 * in_cam.z() * in_cam.z()) {
         continue;
@@ -280,9 +270,34 @@ testing::SyntheticScene TurnedStreet(const Camera& camera, Random* random) {
           pixel.y() > camera.height - 1) {
         continue;
       }
-      scene.observations.push_back({static_cast<int>(i), static_cast<int>(j), pixel, false});
+      scene->observations.push_back({static_cast<int>(i), static_cast<int>(j), pixel, false});
     }
   }
+}
+
+// Every camera of `scene` turned by `yaw_rad` about the vertical (its own
+// y axis: the cameras are upright) and by `pitch_rad` about its x axis.
+void Turn(size_t image, double yaw_rad, double pitch_rad, testing::SyntheticScene* scene) {
+  Rigid3d& pose = scene->cam_from_world[image];
+  const Eigen::Vector3d centre = CameraCenterInWorld(pose);
+  pose.rotation = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitX()) * pose.rotation;
+  pose.translation = -(pose.rotation * centre);
+}
+
+// Cameras of the street yawed and pitched by up to ~10 degrees and the scene
+// seen again through `camera` with noise: with every rotation equal the focal
+// length trades exactly against depth (z -> s z, f -> s f), so the intrinsics
+// need rotations that differ.
+testing::SyntheticScene TurnedStreet(const Camera& camera, Random* random) {
+  testing::SyntheticSceneOptions options = StreetOptions(10);
+  options.pixel_noise_sigma_px = 0.0;
+  testing::SyntheticScene scene = testing::MakeSyntheticScene(options);
+  for (size_t i = 0; i < scene.cam_from_world.size(); ++i) {
+    const double yaw = (i % 2 == 0 ? 1.0 : -1.0) * random->Uniform(0.1, 0.35);
+    Turn(i, yaw, random->Uniform(-0.15, 0.15), &scene);
+  }
+  Reproject(camera, random, &scene);
   return scene;
 }
 
@@ -459,6 +474,100 @@ TEST(BundleAdjustmentTest, PriorsFixTheGaugeAndResistAWrongOne) {
   EXPECT_GT((centre - *with_wrong_prior.images[5].prior_center).norm(), 35.0);
 }
 
+// The angle (degrees) between the true up direction and the estimated one
+// seen from each camera, averaged: the model's tilt.
+double MeanVerticalErrorDeg(const Reconstruction& r, const std::vector<Rigid3d>& truth) {
+  double sum = 0.0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const Eigen::Vector3d up = r.images[i].cam_from_world.rotation * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d true_up = truth[i].rotation * Eigen::Vector3d::UnitZ();
+    sum += std::acos(std::clamp(up.dot(true_up), -1.0, 1.0)) * 180.0 / kPi;
+  }
+  return sum / static_cast<double>(truth.size());
+}
+
+// Priors on 20 cameras along a straight street (3 m apart, 5 cm of jitter)
+// that look 45 degrees east of north, the model tilted by 5 degrees about the
+// street at the start: the priors barely see that roll (it moves the centres
+// by 5 cm x 5 degrees), so without the upright prior it stays. With it the
+// cameras' x axes (one heading) go back to horizontal, which fixes the roll
+// about the street up to the street's slope, which the priors fix to
+// sigma_v / sqrt(sum (x - mean x)^2) (1 sigma, x along the street): a slope
+// error e turns into a roll of e cot(45 degrees), a tilt of e / sin(45
+// degrees) in all, of which 4 sigma are allowed. The centres meet the bound
+// of the priors test above.
+TEST(BundleAdjustmentTest, UprightPriorHoldsTheRollAboutCollinearPriors) {
+  Random random = testing::TestRandom();
+  testing::SyntheticSceneOptions scene_options = StreetOptions(20);
+  scene_options.camera_spacing_m = 3.0;
+  scene_options.pixel_noise_sigma_px = 0.0;
+  testing::SyntheticScene scene = testing::MakeSyntheticScene(scene_options);
+  const double yaw = 45.0 * kPi / 180.0;
+  for (size_t i = 0; i < scene.cam_from_world.size(); ++i) Turn(i, yaw, 0.0, &scene);
+  Reproject(scene.camera, &random, &scene);
+  Problem problem = MakeProblem(scene);
+  Reconstruction& r = problem.reconstruction;
+  const double sigma_h = 0.3, sigma_v = 0.3;
+  const int n = static_cast<int>(r.images.size());
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    ReconstructionImage& image = r.images[static_cast<size_t>(i)];
+    const Eigen::Vector3d centre = CameraCenterInWorld(image.cam_from_world);
+    centroid += centre / n;
+    image.prior_center =
+        centre + Eigen::Vector3d(random.Normal(0, sigma_h), random.Normal(0, sigma_h),
+                                 random.Normal(0, sigma_v));
+    image.prior_sigma_horizontal_m = sigma_h;
+    image.prior_sigma_vertical_m = sigma_v;
+  }
+  Perturb(AllImages(r), true, &random, &r);
+  const double tilt_rad = 5.0 * kPi / 180.0;
+  const Eigen::Quaterniond tilt(Eigen::AngleAxisd(tilt_rad, Eigen::Vector3d::UnitX()));
+  const Sim3d tilted{1.0, tilt, centroid - tilt * centroid};
+  for (ReconstructionImage& image : r.images) {
+    image.cam_from_world = tilted.TransformPose(image.cam_from_world);
+  }
+  for (auto& [id, point] : r.points) point.position = tilted * point.position;
+  const double start_tilt_deg = MeanVerticalErrorDeg(r, scene.cam_from_world);
+  Reconstruction free = r;
+
+  BundleAdjustmentOptions options;
+  options.use_priors = true;
+  const BundleAdjustmentSummary summary = BundleAdjust(&r, {}, options);
+  ASSERT_TRUE(summary.success) << summary.message;
+  EXPECT_EQ(summary.upright_residuals, n);
+  EXPECT_FALSE(summary.rotation_held);  // the upright prior holds the roll
+  options.upright_sigma_deg = 0.0;
+  const BundleAdjustmentSummary free_summary = BundleAdjust(&free, {}, options);
+  ASSERT_TRUE(free_summary.success) << free_summary.message;
+  EXPECT_EQ(free_summary.upright_residuals, 0);
+
+  double along2 = 0.0;  // sum (x - mean x)^2
+  for (const Rigid3d& pose : scene.cam_from_world) {
+    along2 += std::pow(CameraCenterInWorld(pose).x() - centroid.x(), 2);
+  }
+  const double tolerance_deg = 4.0 * sigma_v / std::sqrt(along2) / std::sin(yaw) * 180.0 / kPi;
+  const double upright_tilt_deg = MeanVerticalErrorDeg(r, scene.cam_from_world);
+  const double free_tilt_deg = MeanVerticalErrorDeg(free, scene.cam_from_world);
+  double sum2 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    sum2 += (CameraCenterInWorld(r.images[static_cast<size_t>(i)].cam_from_world) -
+             CameraCenterInWorld(scene.cam_from_world[static_cast<size_t>(i)]))
+                .squaredNorm();
+  }
+  const double rms = std::sqrt(sum2 / n);
+  const double s = std::sqrt((2.0 * sigma_h * sigma_h + sigma_v * sigma_v) / 3.0);
+  std::printf(
+      "tilt %.2f deg at the start: %.2f deg without the upright prior, %.4f deg with it "
+      "(tolerance %.2f); RMS %.4f px; centre RMS %.3f m (bound %.3f)\n",
+      start_tilt_deg, free_tilt_deg, upright_tilt_deg, tolerance_deg, summary.final_rms_px, rms,
+      2.0 * s * std::sqrt(7.0 / n));
+  EXPECT_GT(free_tilt_deg, 4.0);
+  EXPECT_LT(upright_tilt_deg, tolerance_deg);
+  EXPECT_LT(summary.final_rms_px, 1.1 * kNoisePx * std::sqrt(2.0));
+  EXPECT_LT(rms, 2.0 * s * std::sqrt(7.0 / n));
+}
+
 TEST(BundleAdjustmentTest, IsDeterministic) {
   Random random = testing::TestRandom();
   Problem problem = MakeProblem(testing::MakeSyntheticScene(StreetOptions(8, 0.05)));
@@ -490,6 +599,8 @@ TEST(BundleAdjustmentTest, CheckRejectsBadOptions) {
   ExpectCheckFails<Options>([](Options& o) { o.loss_scale_px = 0.0; }, "loss_scale_px");
   ExpectCheckFails<Options>([](Options& o) { o.loss_scale_px = NAN; }, "loss_scale_px");
   ExpectCheckFails<Options>([](Options& o) { o.prior_loss_sigmas = -1.0; }, "prior_loss_sigmas");
+  ExpectCheckFails<Options>([](Options& o) { o.upright_sigma_deg = -1.0; }, "upright_sigma_deg");
+  ExpectCheckFails<Options>([](Options& o) { o.upright_sigma_deg = 90.0; }, "upright_sigma_deg");
   ExpectCheckFails<Options>([](Options& o) { o.max_iterations = 0; }, "max_iterations");
   ExpectCheckFails<Options>([](Options& o) { o.function_tolerance = -1e-6; }, "function_tolerance");
   ExpectCheckFails<Options>([](Options& o) { o.num_threads = 0; }, "num_threads");

@@ -19,6 +19,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -66,6 +67,55 @@ void MakeCollinear(testing::SyntheticScene* scene, double spacing) {
     Rigid3d& pose = scene->cam_from_world[i];
     pose.translation = -(pose.rotation * Eigen::Vector3d(static_cast<double>(i) * spacing, 0, 1.6));
   }
+}
+
+// A walk out east along y = -5 for 40 m, a U-turn (a half circle of radius
+// 5 m) and back west along y = +5, one camera every 2 m looking 45 degrees
+// left of the way (as the simulator's video does), pitched 5 degrees up and
+// rolled by Gaussian noise of `roll_sigma_rad`: the x axes span a plane only
+// through the turn.
+testing::SyntheticScene UTurn(double roll_sigma_rad, Random* random) {
+  testing::SyntheticScene scene;
+  scene.camera = testing::DefaultSyntheticCamera();
+  std::vector<std::pair<Eigen::Vector3d, double>> path;  // centre, heading (rad from east)
+  for (double x = -20.0; x < 20.0; x += 2.0) path.push_back({{x, -5.0, 1.6}, 0.0});
+  for (int k = 0; k < 8; ++k) {
+    const double angle = -kPi / 2.0 + kPi * (k + 0.5) / 8.0;
+    path.push_back({{20.0 + 5.0 * std::cos(angle), 5.0 * std::sin(angle), 1.6}, angle + kPi / 2.0});
+  }
+  for (double x = 20.0; x > -20.0; x -= 2.0) path.push_back({{x, 5.0, 1.6}, kPi});
+  for (const auto& [centre, heading] : path) {
+    const double yaw = heading + kPi / 4.0;
+    const Eigen::Vector3d forward(std::cos(yaw), std::sin(yaw), 0.0);
+    Eigen::Matrix3d world_from_cam;  // right, down, forward of an upright camera
+    world_from_cam.col(0) = forward.cross(Eigen::Vector3d::UnitZ());
+    world_from_cam.col(1) = forward.cross(world_from_cam.col(0));
+    world_from_cam.col(2) = forward;
+    const Eigen::Quaterniond tilt =
+        Eigen::AngleAxisd(random->Normal(0.0, roll_sigma_rad), Eigen::Vector3d::UnitZ()) *
+        Eigen::AngleAxisd(0.087, Eigen::Vector3d::UnitX());  // roll, then pitch up (camera frame)
+    const Eigen::Quaterniond rotation(world_from_cam * tilt.toRotationMatrix());
+    scene.cam_from_world.emplace_back(rotation.inverse(), -(rotation.inverse() * centre));
+  }
+  for (int j = 0; j < 50; ++j) {
+    scene.points_in_world.emplace_back(random->Uniform(-30, 30), random->Uniform(-15, 15),
+                                       random->Uniform(0, 10));
+  }
+  return scene;
+}
+
+// The angle (degrees) between the true and the estimated up direction seen
+// from each camera, averaged: the map's tilt (yaw errors do not count).
+double MeanVerticalErrorDeg(const Reconstruction& reconstruction,
+                            const testing::SyntheticScene& truth) {
+  double sum = 0.0;
+  for (size_t i = 0; i < truth.cam_from_world.size(); ++i) {
+    const Eigen::Vector3d up =
+        reconstruction.images[i].cam_from_world.rotation * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d true_up = truth.cam_from_world[i].rotation * Eigen::Vector3d::UnitZ();
+    sum += Degrees(std::acos(std::clamp(up.dot(true_up), -1.0, 1.0)));
+  }
+  return sum / static_cast<double>(truth.cam_from_world.size());
 }
 
 Sim3d RandomSim3(Random* random) {
@@ -213,7 +263,9 @@ TEST(GeoRegisterTest, RecoversEnuPosesAndPointsFromNoisyGeotags) {
   ASSERT_TRUE(result.success) << result.reason;
   EXPECT_EQ(result.geotags, n);
   EXPECT_EQ(result.inliers, n);
+  // One heading (the x axes parallel: no levelling) and no straight track.
   EXPECT_FALSE(result.up_prior_applied);
+  EXPECT_EQ(result.up_prior_method, UpPriorMethod::kNone);
   ASSERT_EQ(result.residuals_m.size(), static_cast<size_t>(n));
 
   const double s = MeanSigma(sigma);
@@ -251,6 +303,80 @@ TEST(GeoRegisterTest, RecoversEnuPosesAndPointsFromNoisyGeotags) {
   EXPECT_EQ(repeat.enu_from_world.scale, result.enu_from_world.scale);
 }
 
+// The simulator's U-turn (48 cameras on 40 m by 10 m) with 3 m horizontal and
+// 4.5 m vertical geotag noise: the similarity alone tilts the map by
+// 4.5 / sqrt(I) ~ 8 degrees (1 sigma; I ~ 1200 m^2 the centres' moment about
+// the track's axis), several degrees on some of five draws. Levelled from the
+// cameras (true roll 0.5 degrees rms) the vertical errs by at most 4 sigma_r
+// / sqrt(lambda) (lambda the second eigenvalue of sum x x^T of the true x
+// axes: the least-squares vertical's worst standard error is sigma_r /
+// sqrt(lambda)), and the heading by 4 sigma / sqrt(the centres' horizontal
+// moment) (the 2D similarity refitted to the geotags).
+TEST(GeoRegisterTest, LevelsATurningTrackFromTheCameras) {
+  Random random = testing::TestRandom();
+  const double sigma = 3.0;
+  const double roll_sigma = 0.5 * kPi / 180.0;
+  const testing::SyntheticScene truth = UTurn(roll_sigma, &random);
+  const int n = static_cast<int>(truth.cam_from_world.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Rigid3d& pose : truth.cam_from_world) {
+    const Eigen::Vector3d x = pose.rotation.inverse() * Eigen::Vector3d::UnitX();
+    scatter += x * x.transpose();
+  }
+  const double lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues()(1);
+  const double vertical_tolerance_deg = Degrees(4.0 * roll_sigma / std::sqrt(lambda));
+  const double heading_tolerance_deg = Degrees(4.0 * sigma / std::sqrt(Moments(truth)(2)));
+  GeoRegisterOptions options = Options();
+  options.max_error_m = 20.0;  // 3D noise of 3, 3 and 4.5 m stays inside
+  double worst_similarity_tilt_deg = 0.0;
+  for (int draw = 0; draw < 5; ++draw) {
+    const Reconstruction start = MakeReconstruction(truth, RandomSim3(&random));
+    const auto geotags = MakeGeotags(truth, sigma, &random);
+    GeoRegisterOptions similarity_only = options;
+    similarity_only.level_from_cameras = false;
+    Reconstruction tilted = start;
+    const GeoRegisterResult tilted_result = GeoRegister(&tilted, geotags, similarity_only);
+    ASSERT_TRUE(tilted_result.success) << tilted_result.reason;
+    EXPECT_EQ(tilted_result.up_prior_method, UpPriorMethod::kNone);  // not a straight track
+    Reconstruction levelled = start;
+    const GeoRegisterResult result = GeoRegister(&levelled, geotags, options);
+    ASSERT_TRUE(result.success) << result.reason;
+    EXPECT_EQ(result.up_prior_method, UpPriorMethod::kLevelFromCameras);
+    EXPECT_TRUE(result.up_prior_applied);
+    EXPECT_EQ(result.inliers, n);
+
+    const double tilt_before = MeanVerticalErrorDeg(tilted, truth);
+    const double tilt_after = MeanVerticalErrorDeg(levelled, truth);
+    const Errors errors = Compare(levelled, truth);
+    std::printf(
+        "draw %d: tilt %.2f deg by the similarity, %.3f deg levelled (tolerance %.3f), "
+        "correction %.2f deg; rotation %.2f deg (%.2f); centres rms %.2f m; geotag rms %.2f vs "
+        "%.2f m\n",
+        draw, tilt_before, tilt_after, vertical_tolerance_deg, result.tilt_correction_deg,
+        errors.rotation_max_deg, vertical_tolerance_deg + heading_tolerance_deg,
+        errors.centre_rms_m, result.rms_error_m, tilted_result.rms_error_m);
+    worst_similarity_tilt_deg = std::max(worst_similarity_tilt_deg, tilt_before);
+    EXPECT_LT(tilt_after, vertical_tolerance_deg);
+    EXPECT_NEAR(result.tilt_correction_deg, tilt_before, tilt_after + 1e-6);
+    EXPECT_LT(errors.rotation_max_deg, vertical_tolerance_deg + heading_tolerance_deg);
+    EXPECT_LT(errors.centre_rms_m, 2.0 * MeanSigma(sigma) * std::sqrt(7.0 / n));
+    // Fewer degrees of freedom fitted: the geotags' scatter grows, but little.
+    EXPECT_GE(result.rms_error_m, tilted_result.rms_error_m - 1e-9);
+    EXPECT_LT(result.rms_error_m, 1.2 * tilted_result.rms_error_m);
+  }
+  EXPECT_GT(worst_similarity_tilt_deg, 4.0);
+
+  // Cameras rolled every which way (15 degrees rms) are not upright: the
+  // similarity's own tilt stays.
+  const testing::SyntheticScene rolled = UTurn(15.0 * kPi / 180.0, &random);
+  Reconstruction reconstruction = MakeReconstruction(rolled, RandomSim3(&random));
+  const GeoRegisterResult result =
+      GeoRegister(&reconstruction, MakeGeotags(rolled, sigma, &random), options);
+  ASSERT_TRUE(result.success) << result.reason;
+  EXPECT_EQ(result.up_prior_method, UpPriorMethod::kNone);
+  EXPECT_EQ(result.tilt_correction_deg, 0.0);
+}
+
 // A straight street (40 cameras 3 m apart, 5 cm of sideways jitter) with 3 m
 // geotag noise: the centres leave the roll about the track unobservable.
 // Without the prior the roll is whatever the noise makes it (over five noise
@@ -277,6 +403,9 @@ TEST(GeoRegisterTest, UpPriorFixesTheRollOfAStraightTrack) {
     const GeoRegisterResult result = GeoRegister(&upright, geotags, Options());
     ASSERT_TRUE(result.success) << result.reason;
     EXPECT_TRUE(result.up_prior_applied);
+    // One heading: no levelling, the fallback.
+    EXPECT_EQ(result.up_prior_method, UpPriorMethod::kRollAboutTrack);
+    EXPECT_GT(result.tilt_correction_deg, 0.0);
 
     const Errors free_errors = Compare(free, truth);
     const Errors errors = Compare(upright, truth);
@@ -319,7 +448,7 @@ TEST(GeoRegisterTest, ExactlyCollinearCentresNeedTheUpPrior) {
 
   const GeoRegisterResult result = GeoRegister(&reconstruction, geotags, options);
   ASSERT_TRUE(result.success) << result.reason;
-  EXPECT_TRUE(result.up_prior_applied);
+  EXPECT_EQ(result.up_prior_method, UpPriorMethod::kRollAboutTrack);
   EXPECT_EQ(result.inliers, n - 1);
   EXPECT_GT(result.residuals_m[4], 90.0);
   const Errors errors = Compare(reconstruction, truth);
@@ -477,6 +606,10 @@ TEST(GeoRegisterTest, CheckRejectsBadOptions) {
   rejects([](GeoRegisterOptions* o) { o->max_error_m = 0.0; });
   rejects([](GeoRegisterOptions* o) { o->max_error_m = std::nan(""); });
   rejects([](GeoRegisterOptions* o) { o->min_geotags = 2; });
+  rejects([](GeoRegisterOptions* o) { o->level_min_spread = 0.0; });
+  rejects([](GeoRegisterOptions* o) { o->level_min_spread = 0.6; });
+  rejects([](GeoRegisterOptions* o) { o->level_max_roll_deg = 0.0; });
+  rejects([](GeoRegisterOptions* o) { o->level_max_roll_deg = 90.0; });
   rejects([](GeoRegisterOptions* o) { o->straight_ratio = 0.0; });
   rejects([](GeoRegisterOptions* o) { o->straight_ratio = 1.5; });
   rejects([](GeoRegisterOptions* o) { o->default_accuracy_m = -1.0; });
