@@ -295,6 +295,94 @@ nlohmann::json PoseJson(const Rigid3d& pose) {
           {"position_in_map", {center.x(), center.y(), center.z()}}};
 }
 
+// Geo-registration of the largest component, the other components its
+// geotags place beside it, and the adjustment with geotag priors. Sets
+// `origin` on success.
+void PlaceInEnu(const BuildOptions& options, const FrontEndResult& front, IncrementalSfmResult* sfm,
+                BuildResult* result, std::optional<Geodetic>* origin) {
+  Reconstruction& r = sfm->components.front();
+  const auto geotags_of = [&](const Reconstruction& component) {
+    std::vector<std::optional<Geotag>> tags;
+    for (const ReconstructionImage& image : component.images) {
+      tags.push_back(front.geotags[static_cast<size_t>(image.frame)]);
+    }
+    return tags;
+  };
+  const std::vector<std::optional<Geotag>> geotags = geotags_of(r);
+  if (std::any_of(geotags.begin(), geotags.end(),
+                  [](const auto& tag) { return tag.has_value(); })) {
+    result->geo = GeoRegister(&r, geotags, options.geo);
+    if (result->geo->success) {
+      *origin = result->geo->origin;
+      LogInfo() << "geo-registered: " << result->geo->inliers << " of " << result->geo->geotags
+                << " geotags inliers, " << result->geo->rms_error_m << " m rms"
+                << ", up-vector prior: " << UpPriorMethodName(result->geo->up_prior_method) << " ("
+                << result->geo->tilt_correction_deg << " deg)";
+      // The other components join the map where their own geotags place
+      // them in the same ENU frame. One video, one camera: where the
+      // intrinsics are refined, the largest component's are kept and the
+      // adjustment below refines them over all.
+      GeoRegisterOptions same_origin = options.geo;
+      same_origin.origin = *origin;
+      for (size_t c = 1; c < sfm->components.size(); ++c) {
+        Reconstruction& other = sfm->components[c];
+        const GeoRegisterResult placed = GeoRegister(&other, geotags_of(other), same_origin);
+        if (!placed.success) {
+          LogWarning() << "component " << c << " (" << other.NumRegistered()
+                       << " key frames) left out of the map: " << placed.reason;
+          continue;
+        }
+        MergeComponent(other, &r);
+        result->merged_components.push_back(static_cast<int>(c));
+        LogInfo() << "component " << c << " (" << other.NumRegistered()
+                  << " key frames) joins the map by its geotags (" << placed.rms_error_m
+                  << " m rms)";
+      }
+      DropGeotagOutliers(options.geo.max_error_m, &r, &result->key_frame_outcomes);
+      BundleAdjustmentOptions adjustment = options.sfm.bundle_adjustment;
+      adjustment.use_priors = true;
+      result->geo_adjustment = BundleAdjust(&r, {}, adjustment);
+      if (!result->geo_adjustment->success) {
+        LogWarning() << "the adjustment with geotag priors failed ("
+                     << result->geo_adjustment->message
+                     << "); the map keeps the similarity's poses";
+      }
+      FilterPoints(&r, {}, options.sfm.filter_max_error_px, options.sfm.filter_min_angle_deg);
+      result->final_geo_residuals_m = FinalGeoResiduals(r);
+    } else {
+      LogWarning() << "not geo-registered: " << result->geo->reason
+                   << "; the map stays in the reconstruction's own frame";
+    }
+  }
+}
+
+// The options and inputs the map records (BuildInfo).
+BuildInfo DescribeBuild(const BuildOptions& options) {
+  BuildInfo build = NewBuildInfo();
+  build.inputs = DescribeInput(options.front_end.input);
+  const KeyFrameOptions& keys = options.front_end.key_frames;
+  const GridSiftOptions& features = options.front_end.features;
+  build.parameters = {
+      {"min_shared_last", std::to_string(keys.min_shared_last)},
+      {"min_shared_before", std::to_string(keys.min_shared_before)},
+      {"patience", std::to_string(keys.patience)},
+      {"every_frame", keys.every_frame ? "true" : "false"},
+      {"min_per_cell", std::to_string(features.min_per_cell)},
+      {"grid", std::to_string(features.grid_rows) + "x" + std::to_string(features.grid_cols)},
+      {"max_features", std::to_string(features.max_features)},
+      {"max_image_size", std::to_string(features.max_image_size)},
+      {"seed", std::to_string(options.sfm.seed)},
+      {"intrinsics", options.front_end.intrinsics_path},
+      {"geotags", options.front_end.geotags_path}};
+  for (const std::string& path :
+       {options.front_end.intrinsics_path, options.front_end.geotags_path}) {
+    if (!path.empty()) {
+      for (InputRecord& record : DescribeInput(path)) build.inputs.push_back(record);
+    }
+  }
+  return build;
+}
+
 }  // namespace
 
 void BuildOptions::Check() const {
@@ -326,60 +414,9 @@ BuildResult RunBuild(const BuildOptions& options) {
                          std::to_string(front.key_frames.size()) + " key frames: " + sfm.reason);
   }
   const Timer geo_timer;
-  Reconstruction& r = sfm.components.front();
-  const auto geotags_of = [&](const Reconstruction& component) {
-    std::vector<std::optional<Geotag>> tags;
-    for (const ReconstructionImage& image : component.images) {
-      tags.push_back(front.geotags[static_cast<size_t>(image.frame)]);
-    }
-    return tags;
-  };
   std::optional<Geodetic> origin;
-  const std::vector<std::optional<Geotag>> geotags = geotags_of(r);
-  if (std::any_of(geotags.begin(), geotags.end(),
-                  [](const auto& tag) { return tag.has_value(); })) {
-    result.geo = GeoRegister(&r, geotags, options.geo);
-    if (result.geo->success) {
-      origin = result.geo->origin;
-      LogInfo() << "geo-registered: " << result.geo->inliers << " of " << result.geo->geotags
-                << " geotags inliers, " << result.geo->rms_error_m << " m rms"
-                << ", up-vector prior: " << UpPriorMethodName(result.geo->up_prior_method) << " ("
-                << result.geo->tilt_correction_deg << " deg)";
-      // The other components join the map where their own geotags place
-      // them in the same ENU frame. One video, one camera: where the
-      // intrinsics are refined, the largest component's are kept and the
-      // adjustment below refines them over all.
-      GeoRegisterOptions same_origin = options.geo;
-      same_origin.origin = origin;
-      for (size_t c = 1; c < sfm.components.size(); ++c) {
-        Reconstruction& other = sfm.components[c];
-        const GeoRegisterResult placed = GeoRegister(&other, geotags_of(other), same_origin);
-        if (!placed.success) {
-          LogWarning() << "component " << c << " (" << other.NumRegistered()
-                       << " key frames) left out of the map: " << placed.reason;
-          continue;
-        }
-        MergeComponent(other, &r);
-        result.merged_components.push_back(static_cast<int>(c));
-        LogInfo() << "component " << c << " (" << other.NumRegistered()
-                  << " key frames) joins the map by its geotags (" << placed.rms_error_m
-                  << " m rms)";
-      }
-      DropGeotagOutliers(options.geo.max_error_m, &r, &result.key_frame_outcomes);
-      BundleAdjustmentOptions adjustment = options.sfm.bundle_adjustment;
-      adjustment.use_priors = true;
-      result.geo_adjustment = BundleAdjust(&r, {}, adjustment);
-      if (!result.geo_adjustment->success) {
-        LogWarning() << "the adjustment with geotag priors failed ("
-                     << result.geo_adjustment->message << "); the map keeps the similarity's poses";
-      }
-      FilterPoints(&r, {}, options.sfm.filter_max_error_px, options.sfm.filter_min_angle_deg);
-      result.final_geo_residuals_m = FinalGeoResiduals(r);
-    } else {
-      LogWarning() << "not geo-registered: " << result.geo->reason
-                   << "; the map stays in the reconstruction's own frame";
-    }
-  }
+  PlaceInEnu(options, front, &sfm, &result, &origin);
+  Reconstruction& r = sfm.components.front();
   LogInfo() << "map: " << r.NumRegistered() << " of " << r.images.size() << " key frames, "
             << r.points.size() << " points, from " << 1 + result.merged_components.size() << " of "
             << sfm.components.size() << " component(s)";
@@ -398,26 +435,7 @@ BuildResult RunBuild(const BuildOptions& options) {
     if (!pose.registered) LogWarning() << "frame " << pose.name << " not posed: " << pose.reason;
   }
   result.seconds_frames = frames_timer.ElapsedSeconds();
-  result.map.build = NewBuildInfo();
-  result.map.build.inputs = DescribeInput(front.input);
-  result.map.build.parameters = {
-      {"min_shared_last", std::to_string(options.front_end.key_frames.min_shared_last)},
-      {"min_shared_before", std::to_string(options.front_end.key_frames.min_shared_before)},
-      {"patience", std::to_string(options.front_end.key_frames.patience)},
-      {"min_per_cell", std::to_string(options.front_end.features.min_per_cell)},
-      {"grid", std::to_string(options.front_end.features.grid_rows) + "x" +
-                   std::to_string(options.front_end.features.grid_cols)},
-      {"max_features", std::to_string(options.front_end.features.max_features)},
-      {"max_image_size", std::to_string(options.front_end.features.max_image_size)},
-      {"seed", std::to_string(options.sfm.seed)},
-      {"intrinsics", options.front_end.intrinsics_path},
-      {"geotags", options.front_end.geotags_path}};
-  for (const std::string& path :
-       {options.front_end.intrinsics_path, options.front_end.geotags_path}) {
-    if (!path.empty()) {
-      for (InputRecord& record : DescribeInput(path)) result.map.build.inputs.push_back(record);
-    }
-  }
+  result.map.build = DescribeBuild(options);
   result.map.Check(front.input);
   return result;
 }

@@ -71,7 +71,9 @@ std::map<std::string, Eigen::Vector3d> TrueCenters(const std::string& truth_fold
   return centers;
 }
 
-TEST_F(BuildTest, KeyFramesLandOnTheTruePosesInWgs84) {
+// One test for the in-process build (ctest runs each test in its own
+// process, and each would build again).
+TEST_F(BuildTest, KeyFramesAndEveryFrameLandOnTheTruePoses) {
   const Map& map = result_->map;
   ASSERT_TRUE(map.origin.has_value());
   ASSERT_GE(map.key_frames.size(), 3u);
@@ -126,30 +128,32 @@ TEST_F(BuildTest, KeyFramesLandOnTheTruePosesInWgs84) {
   std::cout << "[ measured ] after a similarity: worst key-frame error " << worst_shape
             << " m, scale " << aligned->scale << "\n";
   EXPECT_LT(worst_shape, 1.0);
-}
 
-TEST_F(BuildTest, EveryFrameIsPosed) {
-  ASSERT_EQ(result_->frames.size(), 96u);
-  const std::map<std::string, Eigen::Vector3d> truth = TrueCenters(Path("truth/frames"));
-  const EnuFrame map_enu(*result_->map.origin);
-  const EnuFrame truth_enu(options_->scene.origin);
-  std::vector<Eigen::Vector3d> estimated, reference;
-  for (const FramePose& pose : result_->frames) {
-    EXPECT_TRUE(pose.registered) << pose.name << ": " << pose.reason;
-    if (!pose.registered) continue;
-    estimated.push_back(
-        truth_enu.ToEnu(map_enu.ToGeodetic(CameraCenterInWorld(pose.cam_from_map))));
-    reference.push_back(truth.at(pose.name));
+  // Every frame is posed, as well as the key frames.
+  {
+    ASSERT_EQ(result_->frames.size(), 96u);
+    std::vector<Eigen::Vector3d> frame_estimated, frame_reference;
+    for (const FramePose& pose : result_->frames) {
+      EXPECT_TRUE(pose.registered) << pose.name << ": " << pose.reason;
+      if (!pose.registered) continue;
+      frame_estimated.push_back(
+          truth_enu.ToEnu(map_enu.ToGeodetic(CameraCenterInWorld(pose.cam_from_map))));
+      frame_reference.push_back(truth.at(pose.name));
+    }
+    const std::optional<Sim3d> frame_aligned = EstimateSim3(frame_estimated, frame_reference);
+    ASSERT_TRUE(frame_aligned.has_value());
+    double frame_worst = 0.0;
+    for (size_t i = 0; i < frame_estimated.size(); ++i) {
+      frame_worst =
+          std::max(frame_worst, (*frame_aligned * frame_estimated[i] - frame_reference[i]).norm());
+    }
+    std::cout << "[ measured ] " << frame_estimated.size()
+              << " frames posed; worst error after a "
+              << "similarity " << frame_worst << " m\n";
+    // The key frames' bound and 0.2 m for a frame posed alone by P3P from some
+    // 40-200 points at 320 x 240 near the U-turn (measured 0.99 m).
+    EXPECT_LT(frame_worst, 1.2);
   }
-  const std::optional<Sim3d> aligned = EstimateSim3(estimated, reference);
-  ASSERT_TRUE(aligned.has_value());
-  double worst = 0.0;
-  for (size_t i = 0; i < estimated.size(); ++i) {
-    worst = std::max(worst, (*aligned * estimated[i] - reference[i]).norm());
-  }
-  std::cout << "[ measured ] " << estimated.size() << " frames posed; worst error after a "
-            << "similarity " << worst << " m\n";
-  EXPECT_LT(worst, 1.0);  // as for the key frames
   // The report says so too.
   const nlohmann::json report = nlohmann::json::parse(BuildReportJson(*result_));
   EXPECT_EQ(report["frames_posed"], 96);
