@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include <opencv2/calib3d.hpp>
+
 #include "shared/util/error.h"
 #include "shared/util/log.h"
 #include "shared/util/progress.h"
@@ -55,6 +57,30 @@ double LargestAngleDeg(const Reconstruction& r, const ReconstructionPoint& point
   return TriangulationAngleDeg(centers, point.position);
 }
 
+// The share of the inliers (mask) that one homography explains within
+// 2 px (OpenCV's RANSAC, fixed seed): near 1 for a single facade or a
+// turn in place, where the five-point pose has a twin and the initial pair
+// must not be taken (COLMAP's planar test on the initial pair).
+double PlanarShare(const std::vector<Eigen::Vector2d>& pixels1,
+                   const std::vector<Eigen::Vector2d>& pixels2, const std::vector<char>& mask) {
+  std::vector<cv::Point2d> points1, points2;
+  for (size_t i = 0; i < mask.size(); ++i) {
+    if (!mask[i]) continue;
+    points1.emplace_back(pixels1[i].x(), pixels1[i].y());
+    points2.emplace_back(pixels2[i].x(), pixels2[i].y());
+  }
+  if (points1.size() < 4) return 1.0;
+  cv::UsacParams usac;
+  usac.threshold = 2.0;
+  usac.confidence = 0.9999;
+  usac.maxIterations = 10000;
+  usac.randomGeneratorState = 1;
+  cv::Mat mask_h;
+  const cv::Mat h = cv::findHomography(points1, points2, mask_h, usac);
+  if (h.empty()) return 0.0;
+  return static_cast<double>(cv::countNonZero(mask_h)) / static_cast<double>(points1.size());
+}
+
 class Mapper {
  public:
   // `images` with nothing registered yet.
@@ -97,6 +123,12 @@ class Mapper {
     if (pose.median_triangulation_angle_deg < min_angle_deg) {
       LogInfo() << "initial pair " << names << " rejected: median triangulation angle "
                 << pose.median_triangulation_angle_deg << " deg < " << min_angle_deg;
+      return false;
+    }
+    const double planar = PlanarShare(pixels1, pixels2, pose.inlier_mask);
+    if (planar > options_.init_max_planar_share) {
+      LogInfo() << "initial pair " << names << " rejected: one homography holds " << planar
+                << " of its inliers (a plane: the relative pose is ambiguous)";
       return false;
     }
     ReconstructionImage& first = r_.images[static_cast<size_t>(pair.image1)];

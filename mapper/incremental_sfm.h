@@ -50,6 +50,9 @@ struct IncrementalSfmOptions {
   // When no pair reaches it (forward motion), the first component may start
   // from a pair of at least this median angle.
   double init_fallback_angle_deg = 1.0;
+  // An initial pair whose inliers one homography explains beyond this share
+  // is a plane (a facade, the street's end) and is passed over.
+  double init_max_planar_share = 0.8;
   AbsolutePoseOptions absolute_pose;  // P3P RANSAC at 4 px, Huber refinement
   int min_registration_inliers = 15;
   TriangulationOptions triangulation;  // 1.5 degrees, 4 px
