@@ -147,8 +147,7 @@ TEST_F(BuildTest, KeyFramesAndEveryFrameLandOnTheTruePoses) {
       frame_worst =
           std::max(frame_worst, (*frame_aligned * frame_estimated[i] - frame_reference[i]).norm());
     }
-    std::cout << "[ measured ] " << frame_estimated.size()
-              << " frames posed; worst error after a "
+    std::cout << "[ measured ] " << frame_estimated.size() << " frames posed; worst error after a "
               << "similarity " << frame_worst << " m\n";
     // The key frames' bound and 0.2 m for a frame posed alone by P3P from
     // some 40-200 points at 320 x 240 near the U-turn.
