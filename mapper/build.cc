@@ -432,7 +432,9 @@ BuildResult RunBuild(const BuildOptions& options) {
   const Timer frames_timer;
   result.frames = FrameRegistrar(r, front, options).Run(&result.map);
   for (const FramePose& pose : result.frames) {
-    if (!pose.registered) LogWarning() << "frame " << pose.name << " not posed: " << pose.reason;
+    if (!pose.registered && (options.register_frames || pose.key_frame)) {
+      LogWarning() << "frame " << pose.name << " not posed: " << pose.reason;
+    }
   }
   result.seconds_frames = frames_timer.ElapsedSeconds();
   result.map.build = DescribeBuild(options);

@@ -217,8 +217,8 @@ int Main(int argc, char** argv) {
                     "Build report JSON (counts, components, geo residuals, frame poses, timings)");
   build->add_option("--origin", origin_option,
                     "lat,lon[,alt]: ENU origin of the map (default: the first geotag)");
-  build->add_flag("--no-frames{false}", build_options.register_frames,
-                  "Do not register the frames that are not key frames");
+  bool no_frames = false;
+  build->add_flag("--no-frames", no_frames, "Do not pose the frames that are not key frames");
   AddExportOptions(*build, build_exports);
 
   AlignOptions align_options;
@@ -254,6 +254,7 @@ int Main(int argc, char** argv) {
     if (*build) {
       build_options.front_end.features.grid_cols = build_options.front_end.features.grid_rows;
       build_options.sfm.seed = build_options.front_end.verify.seed;
+      build_options.register_frames = !no_frames;
       if (!origin_option.empty())
         build_options.geo.origin = ParseGeodeticText(origin_option, "--origin");
       return RunBuildCommand(build_options, build_output, build_report, build_exports);
