@@ -197,6 +197,19 @@ TEST_F(BuildTest, CommandWritesMapAndReportAndKeepsAMapOnFailure) {
   EXPECT_NE(unrelated.err.find("key frames are in the reference"), std::string::npos)
       << unrelated.err;
   EXPECT_FALSE(std::filesystem::exists(temp_->File("unrelated.map")));
+  // Four copies of one frame: nothing to reconstruct, exit 3 with the
+  // reason, no map written.
+  const std::string still = temp_->File("still");
+  std::filesystem::create_directory(still);
+  for (const char* name : {"a.jpg", "b.jpg", "c.jpg", "d.jpg"}) {
+    std::filesystem::copy_file(Path("frames/frame_00000.jpg"), still + "/" + name);
+  }
+  const testing::CommandResult nothing = testing::RunProjectCommand(
+      "mapper", "build " + still + " -o " + temp_->File("still.map") + " --intrinsics " +
+                    Path("camera.yml") + " --every-frame --no-frames");
+  EXPECT_EQ(nothing.exit_code, 3) << nothing.err;
+  EXPECT_NE(nothing.err.find("nothing could be reconstructed"), std::string::npos) << nothing.err;
+  EXPECT_FALSE(std::filesystem::exists(temp_->File("still.map")));
   // Geotags that match no frame: exit 3, the map is untouched.
   const std::string bad = temp_->File("bad_geotags.csv");
   std::ofstream(bad) << "image,lat,lon\nnot_a_frame.jpg,43.47,-80.54\n";
