@@ -397,7 +397,6 @@ bool UpPrior(const Reconstruction& reconstruction, const std::vector<Eigen::Vect
   } else if (!RollAboutTrack(reconstruction, in_world, inlier_mask, collinear, options, result)) {
     return false;
   }
-  result->up_prior_applied = result->up_prior_method != UpPriorMethod::kNone;
   const double cosine = UpInWorld(similarity).dot(UpInWorld(result->enu_from_world));
   result->tilt_correction_deg = Degrees(std::acos(std::clamp(cosine, -1.0, 1.0)));
   return true;

@@ -100,7 +100,7 @@ struct GeoRegisterResult {
   int geotags = 0;       // registered images with a geotag
   int inliers = 0;
   UpPriorMethod up_prior_method = UpPriorMethod::kNone;
-  bool up_prior_applied = false;  // up_prior_method != kNone
+  bool up_prior_applied() const { return up_prior_method != UpPriorMethod::kNone; }
   // The angle (degrees) between the map's up direction under the similarity
   // alone and under the applied prior: the tilt it corrected.
   double tilt_correction_deg = 0.0;

@@ -264,7 +264,7 @@ TEST(GeoRegisterTest, RecoversEnuPosesAndPointsFromNoisyGeotags) {
   EXPECT_EQ(result.geotags, n);
   EXPECT_EQ(result.inliers, n);
   // One heading (the x axes parallel: no levelling) and no straight track.
-  EXPECT_FALSE(result.up_prior_applied);
+  EXPECT_FALSE(result.up_prior_applied());
   EXPECT_EQ(result.up_prior_method, UpPriorMethod::kNone);
   ASSERT_EQ(result.residuals_m.size(), static_cast<size_t>(n));
 
@@ -342,7 +342,7 @@ TEST(GeoRegisterTest, LevelsATurningTrackFromTheCameras) {
     const GeoRegisterResult result = GeoRegister(&levelled, geotags, options);
     ASSERT_TRUE(result.success) << result.reason;
     EXPECT_EQ(result.up_prior_method, UpPriorMethod::kLevelFromCameras);
-    EXPECT_TRUE(result.up_prior_applied);
+    EXPECT_TRUE(result.up_prior_applied());
     EXPECT_EQ(result.inliers, n);
 
     const double tilt_before = MeanVerticalErrorDeg(tilted, truth);
@@ -398,11 +398,11 @@ TEST(GeoRegisterTest, UpPriorFixesTheRollOfAStraightTrack) {
     Reconstruction free = start;
     const GeoRegisterResult free_result = GeoRegister(&free, geotags, free_options);
     ASSERT_TRUE(free_result.success) << free_result.reason;
-    EXPECT_FALSE(free_result.up_prior_applied);
+    EXPECT_FALSE(free_result.up_prior_applied());
     Reconstruction upright = start;
     const GeoRegisterResult result = GeoRegister(&upright, geotags, Options());
     ASSERT_TRUE(result.success) << result.reason;
-    EXPECT_TRUE(result.up_prior_applied);
+    EXPECT_TRUE(result.up_prior_applied());
     // One heading: no levelling, the fallback.
     EXPECT_EQ(result.up_prior_method, UpPriorMethod::kRollAboutTrack);
     EXPECT_GT(result.tilt_correction_deg, 0.0);
