@@ -25,7 +25,7 @@ include(cmake/BimodalTargets.cmake)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d videoio)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d videoio flann)
 find_package(Ceres 2.1 REQUIRED)
 find_package(GeographicLib REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

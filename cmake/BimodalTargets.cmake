@@ -32,8 +32,8 @@ endfunction()
 # caller reaches them; without it they use BIMODAL_DATA_DIR (compiled in).
 function(bimodal_test name)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES;DEPS" ${ARGN})
-  if(NOT ARG_LABEL MATCHES "^(unit|realdata|eval)$")
-    message(FATAL_ERROR "bimodal_test(${name}): LABEL must be unit, realdata or eval")
+  if(NOT ARG_LABEL MATCHES "^(unit|realdata|pipeline|eval)$")
+    message(FATAL_ERROR "bimodal_test(${name}): LABEL must be unit, realdata, pipeline or eval")
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} bimodal::test_helpers GTest::gtest_main

@@ -5,6 +5,7 @@
 
 #include "shared/estimators/sim3_ransac.h"
 #include "shared/util/error.h"
+#include "shared/util/numbers.h"
 
 namespace bimodal {
 
@@ -67,6 +68,7 @@ AlignResult AlignMap(const Map& reference, const std::string& reference_name,
     landmark.position_in_map = fit.b_from_a * landmark.position_in_map;
   }
   map->origin = options.origin;
+  map->build.parameters[kRegistrationRmsParameter] = FormatShortest(fit.rms_error);
   return result;
 }
 

@@ -11,8 +11,10 @@
 
 #include "mapper/build_info.h"
 #include "mapper/frames.h"
+#include "shared/map/pose_json.h"
 #include "shared/util/error.h"
 #include "shared/util/log.h"
+#include "shared/util/numbers.h"
 #include "shared/util/progress.h"
 #include "shared/util/timer.h"
 
@@ -282,19 +284,6 @@ class FrameRegistrar {
   std::map<int, int> image_of_frame_;
 };
 
-nlohmann::json PoseJson(const Rigid3d& pose) {
-  const Eigen::Vector3d center = CameraCenterInWorld(pose);
-  return {{"cam_from_map",
-           {{"qw", pose.rotation.w()},
-            {"qx", pose.rotation.x()},
-            {"qy", pose.rotation.y()},
-            {"qz", pose.rotation.z()},
-            {"tx", pose.translation.x()},
-            {"ty", pose.translation.y()},
-            {"tz", pose.translation.z()}}},
-          {"position_in_map", {center.x(), center.y(), center.z()}}};
-}
-
 // Geo-registration of the largest component, the other components its
 // geotags place beside it, and the adjustment with geotag priors. Sets
 // `origin` on success.
@@ -371,6 +360,9 @@ BuildInfo DescribeBuild(const BuildOptions& options) {
       {"grid", std::to_string(features.grid_rows) + "x" + std::to_string(features.grid_cols)},
       {"max_features", std::to_string(features.max_features)},
       {"max_image_size", std::to_string(features.max_image_size)},
+      {"root_sift", features.root_sift ? "true" : "false"},
+      {"signature", SignatureKindName(options.front_end.signature.kind)},
+      {"word_bits", std::to_string(options.front_end.signature.word_bits)},
       {"seed", std::to_string(options.sfm.seed)},
       {"intrinsics", options.front_end.intrinsics_path},
       {"geotags", options.front_end.geotags_path}};
@@ -438,6 +430,12 @@ BuildResult RunBuild(const BuildOptions& options) {
   }
   result.seconds_frames = frames_timer.ElapsedSeconds();
   result.map.build = DescribeBuild(options);
+  if (!result.final_geo_residuals_m.empty()) {
+    double sum = 0.0;
+    for (const double d : result.final_geo_residuals_m) sum += d * d;
+    result.map.build.parameters[kRegistrationRmsParameter] =
+        FormatShortest(std::sqrt(sum / static_cast<double>(result.final_geo_residuals_m.size())));
+  }
   result.map.Check(front.input);
   return result;
 }

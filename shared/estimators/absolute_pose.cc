@@ -18,6 +18,7 @@
 
 #include "shared/estimators/p3p.h"
 #include "shared/util/error.h"
+#include "shared/util/timer.h"
 
 namespace bimodal {
 namespace {
@@ -465,9 +466,11 @@ AbsolutePoseResult Solve(const Observations& observations,
   if (!SpreadBeyondLine(points, nullptr)) {
     return Failure(n, "degenerate: the world points are collinear or coincident");
   }
+  const Timer ransac_timer;
   const PoseEstimator<Observations> estimator(observations, bearings, points, options.p3p,
                                               options.ransac.max_error);
   const RansacReport<PoseMatrix> report = Ransac(options.ransac, estimator, n);
+  const double ransac_seconds = ransac_timer.ElapsedSeconds();
   const size_t min_inliers = static_cast<size_t>(options.min_num_inliers);
   if (!report.success || report.num_inliers < min_inliers) {
     AbsolutePoseResult result =
@@ -475,6 +478,7 @@ AbsolutePoseResult Solve(const Observations& observations,
                        " inliers within " + std::to_string(options.ransac.max_error) +
                        " px (at least " + std::to_string(min_inliers) + " needed)");
     result.num_trials = report.num_trials;
+    result.ransac_seconds = ransac_seconds;
     return result;
   }
   if (!SpreadBeyondLine(points, &report.inlier_mask)) {
@@ -484,15 +488,20 @@ AbsolutePoseResult Solve(const Observations& observations,
   }
   AbsolutePoseResult result;
   result.num_trials = report.num_trials;
+  result.ransac_seconds = ransac_seconds;
   result.inlier_mask = report.inlier_mask;
   const Eigen::Matrix3d rotation = report.model.leftCols<3>();
   result.cam_from_world = Rigid3d(Eigen::Quaterniond(rotation).normalized(), report.model.col(3));
+  const Timer refinement_timer;
   Finalize(observations, estimator, points, options, &result);
+  result.refinement_seconds = refinement_timer.ElapsedSeconds();
   if (result.num_inliers < min_inliers) {
     AbsolutePoseResult failure =
         Failure(n, "no consensus: the refined pose has " + std::to_string(result.num_inliers) +
                        " inliers (at least " + std::to_string(min_inliers) + " needed)");
     failure.num_trials = report.num_trials;
+    failure.ransac_seconds = ransac_seconds;
+    failure.refinement_seconds = result.refinement_seconds;
     return failure;
   }
   result.success = true;

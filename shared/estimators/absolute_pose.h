@@ -73,7 +73,10 @@ struct AbsolutePoseResult {
   Rigid3d cam_from_world;
   std::vector<char> inlier_mask;  // per correspondence, 1 for an inlier of the final pose
   size_t num_inliers = 0;
-  int num_trials = 0;                                              // RANSAC's minimal samples
+  int num_trials = 0;  // RANSAC's minimal samples
+  // Wall time of the two stages (reports only; never compared in tests).
+  double ransac_seconds = 0.0;
+  double refinement_seconds = 0.0;  // refinement, inlier re-selection and covariance
   double rms_error_px = std::numeric_limits<double>::quiet_NaN();  // over the inliers
   double sigma_px = std::numeric_limits<double>::quiet_NaN();      // used for the covariance
   // [omega; delta_t] (see the conventions above); NaN unless has_covariance.

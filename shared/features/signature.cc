@@ -35,6 +35,16 @@ void SetBit(uint8_t* code, int bit) { code[bit / 8] |= static_cast<uint8_t>(1u <
 
 }  // namespace
 
+const char* SignatureKindName(SignatureKind kind) {
+  return kind == SignatureKind::kGist ? "gist" : "words";
+}
+
+SignatureKind ParseSignatureKind(const std::string& name) {
+  if (name == "words") return SignatureKind::kWords;
+  if (name == "gist") return SignatureKind::kGist;
+  throw ConfigError("signature kind must be 'words' or 'gist', got '" + name + "'");
+}
+
 void SignatureOptions::Check() const {
   CheckOption(kind == SignatureKind::kWords || kind == SignatureKind::kGist,
               "signature kind must be words or gist");

@@ -29,6 +29,10 @@
 namespace bimodal {
 
 enum class SignatureKind : uint8_t { kWords = 1, kGist = 2 };
+// "words" or "gist" (as a map records it), and back; the parser throws
+// ConfigError on another name.
+const char* SignatureKindName(SignatureKind kind);
+SignatureKind ParseSignatureKind(const std::string& name);
 
 struct SignatureOptions {
   SignatureKind kind = SignatureKind::kWords;

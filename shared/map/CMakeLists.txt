@@ -1,7 +1,6 @@
 bimodal_library(map
-  SOURCES map.cc binary_io.cc map_file.cc colmap_io.cc geojson.cc map_summary.cc
-  DEPS bimodal::util bimodal::geometry bimodal::geodesy bimodal::camera
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  SOURCES map.cc binary_io.cc map_file.cc colmap_io.cc geojson.cc map_summary.cc pose_json.cc
+  DEPS bimodal::util bimodal::geometry bimodal::geodesy bimodal::camera nlohmann_json::nlohmann_json)
 
 # PCL only in pcd_export.cc (STYLE.md 7). Debian's imported targets pcl_io and
 # pcl_common carry VTK, Qt and OpenNI in their link interface (and VTK::mpi

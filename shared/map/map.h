@@ -85,6 +85,12 @@ struct InputRecord {
 
 // No build time is recorded: the same inputs and options give the same map,
 // byte for byte.
+// A BuildInfo parameter: the RMS distance, in map units, between the key
+// frames' centres and the positions the map was registered to (geotags by
+// `mapper build`, a reference model by `mapper align`): how far the map's
+// frame may be from the world's, which a position found in the map inherits.
+inline constexpr const char* kRegistrationRmsParameter = "registration_rms";
+
 struct BuildInfo {
   std::string project_version;
   std::map<std::string, std::string> parameters;  // option name -> value as text

@@ -2,6 +2,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "shared/map/map_file.h"
+#include "shared/util/file.h"
 #include "tests/helpers/run_command.h"
 #include "tests/helpers/temp_dir.h"
 #include "tests/helpers/test_data.h"
@@ -32,6 +36,62 @@ TEST(LocalizerCommandTest, BadInputsGiveTheirExitCodes) {
   EXPECT_EQ(bad.exit_code, 3);
   EXPECT_THAT(bad.err, HasSubstr("cells.csv:3: field 'lon'"));
   EXPECT_EQ(bad.out, "");
+}
+
+TEST(LocalizerCommandTest, VisionRefusesBadInputsAndKeepsOutputs) {
+  testing::TempDir dir;
+  EXPECT_EQ(RunProjectCommand("localizer", "vision --help").exit_code, 0);
+  EXPECT_EQ(RunProjectCommand("localizer", "vision shot.jpg").exit_code, 2);  // no --map
+  // A map of one camera and nothing else; a shot; a result that must survive.
+  Map map;
+  Camera camera;
+  camera.width = 64;
+  camera.height = 48;
+  camera.fx = camera.fy = 50.0;
+  camera.cx = 31.5;
+  camera.cy = 23.5;
+  map.cameras.push_back({1, camera});
+  WriteMap(dir.File("empty.map"), map);
+  cv::Mat image(48, 64, CV_8UC3, cv::Scalar(40, 80, 120));
+  ASSERT_TRUE(cv::imwrite(dir.File("shot.png"), image));
+  testing::WriteTextFile(dir.File("result.json"), "previous\n");
+  const std::string map_arg = " --map " + dir.File("empty.map");
+  const std::string keep = " -o " + dir.File("result.json");
+  // One shot or a shots CSV, not both; a search centre needs its radius.
+  EXPECT_EQ(RunProjectCommand("localizer", "vision" + map_arg).exit_code, 2);
+  EXPECT_EQ(RunProjectCommand("localizer",
+                              "vision " + dir.File("shot.png") + map_arg + " --search-center 1,2")
+                .exit_code,
+            2);
+  EXPECT_EQ(RunProjectCommand("localizer",
+                              "vision " + dir.File("shot.png") + map_arg + " --max-image-size 10")
+                .exit_code,
+            5);
+  const auto no_map = RunProjectCommand(
+      "localizer", "vision " + dir.File("shot.png") + " --map " + dir.File("none.map") + keep);
+  EXPECT_EQ(no_map.exit_code, 4);
+  EXPECT_THAT(no_map.err, HasSubstr("none.map"));
+  testing::WriteTextFile(dir.File("broken.jpg"), "not a jpeg");
+  const auto broken =
+      RunProjectCommand("localizer", "vision " + dir.File("broken.jpg") + map_arg + keep);
+  EXPECT_EQ(broken.exit_code, 4);
+  EXPECT_THAT(broken.err, HasSubstr("broken.jpg"));
+  testing::WriteTextFile(dir.File("shots.csv"), "image,report_id\nshot.png,r1\nmissing.png,r2\n");
+  const auto missing =
+      RunProjectCommand("localizer", "vision --shots " + dir.File("shots.csv") + map_arg + keep);
+  EXPECT_EQ(missing.exit_code, 4);
+  EXPECT_THAT(missing.err, HasSubstr("missing.png"));
+  EXPECT_EQ(ReadFileToString(dir.File("result.json")), "previous\n");
+
+  // A shot the map cannot place is a result, not an error.
+  const auto rejected = RunProjectCommand("localizer", "vision " + dir.File("shot.png") + map_arg);
+  ASSERT_EQ(rejected.exit_code, 0) << rejected.err;
+  const nlohmann::json result = nlohmann::json::parse(rejected.out);
+  EXPECT_EQ(result["vision"]["status"], "rejected");
+  EXPECT_FALSE(result["vision"]["reason"].get<std::string>().empty());
+  EXPECT_FALSE(result.contains("location"));
+  EXPECT_FALSE(result.contains("pose"));
+  EXPECT_EQ(result["vision"]["intrinsics_source"], "map");
 }
 
 }  // namespace

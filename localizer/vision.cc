@@ -1,0 +1,508 @@
+#include "localizer/vision.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <utility>
+
+#include <Eigen/Eigenvalues>
+
+#include "shared/geodesy/geodesy.h"
+#include "shared/map/pose_json.h"
+#include "shared/util/error.h"
+#include "shared/util/timer.h"
+
+namespace bimodal {
+namespace {
+
+constexpr double kRadToDeg = 57.29577951308232;
+// Chi-square with 2 degrees of freedom at 95%: the radius of a circle holding
+// a 2-D Gaussian's mass with 95% when its variance is the largest eigenvalue.
+constexpr double kChi2Two95 = 5.991464547107979;
+
+std::string Parameter(const Map& map, const std::string& name, const std::string& fallback) {
+  const auto found = map.build.parameters.find(name);
+  return found == map.build.parameters.end() || found->second.empty() ? fallback : found->second;
+}
+
+int IntParameter(const Map& map, const std::string& name, int fallback) {
+  const std::string text = Parameter(map, name, std::to_string(fallback));
+  try {
+    size_t used = 0;
+    const int value = std::stoi(text, &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+    // refused below
+  }
+  throw ConfigError("the map's build parameter " + name + " is not an integer: '" + text + "'");
+}
+
+double Percentile(std::vector<double> values, double q) {
+  const auto i = static_cast<size_t>(std::lround(q * static_cast<double>(values.size() - 1)));
+  std::nth_element(values.begin(), values.begin() + static_cast<long>(i), values.end());
+  return values[i];
+}
+
+double Seconds(const Timer& timer) { return timer.ElapsedSeconds(); }
+
+}  // namespace
+
+void VisionOptions::Check() const {
+  CheckOption(max_image_size == 0 || max_image_size >= 64,
+              "max_image_size must be 0 (full size) or at least 64 pixels");
+  retrieval.Check();
+  CheckOption(max_places >= 1, "max_places must be >= 1");
+  CheckOption(covisible_neighbours >= 0, "covisible_neighbours must be >= 0");
+  index.Check();
+  CheckOption(ratio > 0.0 && ratio <= 1.0, "ratio must be in (0, 1]");
+  pose.Check();
+  CheckOption(min_inliers >= 4, "min_inliers must be >= 4");
+  CheckOption(std::isfinite(inlier_temperature) && inlier_temperature > 0.0,
+              "inlier_temperature must be positive");
+  CheckOption(ambiguity_ratio > 0.0 && ambiguity_ratio <= 1.0, "ambiguity_ratio must be in (0, 1]");
+  CheckOption(same_place_overlap > 0.0 && same_place_overlap <= 1.0,
+              "same_place_overlap must be in (0, 1]");
+  CheckOption(std::isfinite(area_margin) && area_margin >= 0.0, "area_margin must be >= 0");
+}
+
+GridSiftOptions FeatureOptionsOfMap(const Map& map) {
+  GridSiftOptions options;
+  const std::string grid = Parameter(map, "grid", "4x4");
+  const size_t x = grid.find('x');
+  try {
+    if (x == std::string::npos) throw std::invalid_argument(grid);
+    options.grid_rows = std::stoi(grid.substr(0, x));
+    options.grid_cols = std::stoi(grid.substr(x + 1));
+  } catch (const std::exception&) {
+    throw ConfigError("the map's build parameter grid is not ROWSxCOLS: '" + grid + "'");
+  }
+  options.min_per_cell = IntParameter(map, "min_per_cell", options.min_per_cell);
+  options.max_features = IntParameter(map, "max_features", options.max_features);
+  options.root_sift = Parameter(map, "root_sift", "true") == "true";
+  options.Check();
+  return options;
+}
+
+SignatureOptions SignatureOptionsOfMap(const Map& map) {
+  SignatureOptions options;
+  options.kind = ParseSignatureKind(Parameter(map, "signature", "words"));
+  options.word_bits = IntParameter(map, "word_bits", options.word_bits);
+  options.Check();
+  return options;
+}
+
+VisionLocalizer::VisionLocalizer(const Map& map, const VisionOptions& options)
+    : map_(map),
+      options_(options),
+      features_((options.Check(), FeatureOptionsOfMap(map))),
+      signature_(SignatureOptionsOfMap(map)),
+      index_(map, options.index) {
+  features_.max_image_size = options.max_image_size;
+  const std::string rms = Parameter(map, kRegistrationRmsParameter, "0");
+  try {
+    registration_rms_ = std::stod(rms);
+  } catch (const std::exception&) {
+    registration_rms_ = -1.0;
+  }
+  if (!std::isfinite(registration_rms_) || registration_rms_ < 0.0) {
+    throw ConfigError(std::string("the map's build parameter ") + kRegistrationRmsParameter +
+                      " is not a non-negative number: '" + rms + "'");
+  }
+  std::map<uint32_t, size_t> frame_index;
+  for (size_t k = 0; k < map.key_frames.size(); ++k) frame_index[map.key_frames[k].frame_id] = k;
+  landmarks_of_frame_.resize(map.key_frames.size());
+  std::vector<std::map<size_t, int>> shared(map.key_frames.size());
+  std::vector<double> xs, ys, zs;
+  for (size_t l = 0; l < map.landmarks.size(); ++l) {
+    const Landmark& landmark = map.landmarks[l];
+    std::vector<size_t> seen_by;
+    for (const Observation& o : landmark.observations) {
+      const auto k = frame_index.find(o.frame_id);
+      if (k != frame_index.end()) seen_by.push_back(k->second);
+    }
+    std::sort(seen_by.begin(), seen_by.end());
+    seen_by.erase(std::unique(seen_by.begin(), seen_by.end()), seen_by.end());
+    frames_of_landmark_.push_back(seen_by);
+    for (const size_t a : seen_by) {
+      landmarks_of_frame_[a].push_back(l);
+      for (const size_t b : seen_by) {
+        if (a != b) ++shared[a][b];
+      }
+    }
+    xs.push_back(landmark.position_in_map.x());
+    ys.push_back(landmark.position_in_map.y());
+    zs.push_back(landmark.position_in_map.z());
+  }
+  neighbours_.resize(map.key_frames.size());
+  for (size_t a = 0; a < map.key_frames.size(); ++a) {
+    std::vector<std::pair<int, size_t>> ranked;
+    for (const auto& [b, count] : shared[a]) ranked.emplace_back(-count, b);
+    std::sort(ranked.begin(), ranked.end());
+    for (size_t i = 0; i < ranked.size() && i < static_cast<size_t>(options.covisible_neighbours);
+         ++i) {
+      neighbours_[a].push_back(ranked[i].second);
+    }
+  }
+  // The map's area.
+  area_.min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  area_.max = -area_.min;
+  if (!xs.empty()) {
+    area_.min = {Percentile(xs, 0.02), Percentile(ys, 0.02), Percentile(zs, 0.02)};
+    area_.max = {Percentile(xs, 0.98), Percentile(ys, 0.98), Percentile(zs, 0.98)};
+  }
+  for (const KeyFrame& key : map.key_frames) {
+    const Eigen::Vector3d c = CameraCenterInWorld(key.cam_from_map);
+    area_.min = area_.min.cwiseMin(c);
+    area_.max = area_.max.cwiseMax(c);
+  }
+  if (area_.min.allFinite()) {
+    const double grow = options.area_margin * (area_.max - area_.min).norm();
+    area_.min.array() -= grow;
+    area_.max.array() += grow;
+  }
+}
+
+VisionResult VisionLocalizer::Localize(const Shot& shot) const {
+  return Localize(shot, options_.retrieval.search_area);
+}
+
+VisualPlace VisionLocalizer::PosePlace(const Camera& camera, const std::vector<Keypoint>& keypoints,
+                                       const std::vector<LandmarkMatch>& matches,
+                                       const std::vector<char>& in_place,
+                                       const AbsolutePoseOptions& pose, uint64_t seed) const {
+  VisualPlace place;
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<size_t> landmark_of;
+  for (const LandmarkMatch& m : matches) {
+    if (!in_place[m.landmark]) continue;
+    const Keypoint& k = keypoints[static_cast<size_t>(m.feature)];
+    pixels.emplace_back(k.x, k.y);
+    points.push_back(map_.landmarks[m.landmark].position_in_map);
+    landmark_of.push_back(m.landmark);
+  }
+  place.num_matches = pixels.size();
+  AbsolutePoseOptions options = pose;
+  options.ransac.seed = seed;
+  place.pose = EstimateAbsolutePose(camera, pixels, points, options);
+  if (place.pose.success) {
+    for (size_t i = 0; i < landmark_of.size(); ++i) {
+      if (place.pose.inlier_mask[i]) place.inlier_landmarks.push_back(landmark_of[i]);
+    }
+    std::sort(place.inlier_landmarks.begin(), place.inlier_landmarks.end());
+  }
+  return place;
+}
+
+VisionResult VisionLocalizer::Localize(const Shot& shot,
+                                       const std::optional<SearchArea>& area) const {
+  const Timer total;
+  VisionResult result;
+  result.width = shot.image.cols;
+  result.height = shot.image.rows;
+  const int long_side = std::max(result.width, result.height);
+  result.detection_scale = options_.max_image_size > 0 && long_side > options_.max_image_size
+                               ? static_cast<double>(long_side) / options_.max_image_size
+                               : 1.0;
+
+  Timer stage;
+  const Features features = ExtractGridSift(shot.image, features_);
+  result.num_features = features.keypoints.size();
+  result.shot_keypoints = features.keypoints;
+  result.timings.features = Seconds(stage);
+
+  stage.Restart();
+  RetrievalOptions retrieval = options_.retrieval;
+  retrieval.search_area = area;
+  const int cells = features_.grid_rows * features_.grid_cols;
+  result.retrieval = Retrieve(map_, ComputeSignature(features, cells, signature_), retrieval);
+  result.timings.retrieval = Seconds(stage);
+  const auto finish = [&](std::string reason) {
+    result.reason = std::move(reason);
+    result.timings.total = Seconds(total);
+    return result;
+  };
+  if (result.retrieval.candidates.empty()) return finish(result.retrieval.reason);
+  if (index_.size() == 0) return finish("the map's landmarks have no descriptors");
+  if (features.keypoints.empty()) return finish("no features in the shot (textureless or blank)");
+
+  // Matching over the whole map (or the key frames inside the search area),
+  // then the places: the key frames that the matches vote for (each match
+  // votes for every key frame seeing its landmark), each with its covisible
+  // neighbours, a key frame already in a place not starting another.
+  stage.Restart();
+  std::vector<char> allowed;
+  std::vector<double> mass(map_.key_frames.size(), 0.0);
+  for (const RetrievalCandidate& c : result.retrieval.candidates) mass[c.key_frame] = c.probability;
+  if (area) {
+    allowed.assign(map_.landmarks.size(), 0);
+    for (const RetrievalCandidate& c : result.retrieval.candidates) {
+      for (const size_t l : landmarks_of_frame_[c.key_frame]) allowed[l] = 1;
+    }
+  }
+  const std::vector<LandmarkMatch> matches =
+      index_.Match(features.descriptors, options_.ratio, allowed);
+  result.num_matches = matches.size();
+  std::vector<int> votes(map_.key_frames.size(), 0);
+  for (const LandmarkMatch& m : matches) {
+    for (const size_t k : frames_of_landmark_[m.landmark]) ++votes[k];
+  }
+  std::vector<size_t> ranked;
+  for (const RetrievalCandidate& c : result.retrieval.candidates) {
+    if (votes[c.key_frame] > 0) ranked.push_back(c.key_frame);
+  }
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [&](size_t a, size_t b) { return votes[a] > votes[b]; });
+  std::vector<std::vector<size_t>> place_frames;
+  std::vector<char> in_a_place(map_.key_frames.size(), 0);
+  for (const size_t k : ranked) {
+    if (place_frames.size() == static_cast<size_t>(options_.max_places)) break;
+    if (in_a_place[k]) continue;
+    std::vector<size_t> frames{k};
+    for (const size_t n : neighbours_[k]) {
+      if (!area || mass[n] > 0.0) frames.push_back(n);
+    }
+    for (const size_t f : frames) in_a_place[f] = 1;
+    place_frames.push_back(frames);
+  }
+  const size_t num_places = place_frames.size();
+  result.timings.matching = Seconds(stage);
+
+  AbsolutePoseOptions pose = options_.pose;
+  pose.ransac.max_error *= result.detection_scale;
+  pose.refine_loss_scale_px *= result.detection_scale;
+  pose.min_num_inliers = std::max(pose.min_num_inliers, 4);
+  const auto in_frames = [&](const std::vector<size_t>& frames) {
+    std::vector<char> in(map_.landmarks.size(), 0);
+    for (const size_t f : frames) {
+      for (const size_t l : landmarks_of_frame_[f]) in[l] = 1;
+    }
+    return in;
+  };
+  const auto account = [&](const VisualPlace& place) {
+    result.timings.ransac += place.pose.ransac_seconds;
+    result.timings.refinement += place.pose.refinement_seconds;
+  };
+  std::vector<VisualPlace> posed, failed;
+  for (size_t p = 0; p < num_places; ++p) {
+    VisualPlace place = PosePlace(shot.camera, features.keypoints, matches,
+                                  in_frames(place_frames[p]), pose, options_.seed + p);
+    account(place);
+    place.key_frames = place_frames[p];
+    for (const size_t f : place_frames[p]) place.retrieval_probability += mass[f];
+    // The same place as one posed before: pool the matches, pose again.
+    auto same = std::find_if(posed.begin(), posed.end(), [&](const VisualPlace& other) {
+      if (!place.pose.success) return false;
+      std::vector<size_t> common;
+      std::set_intersection(place.inlier_landmarks.begin(), place.inlier_landmarks.end(),
+                            other.inlier_landmarks.begin(), other.inlier_landmarks.end(),
+                            std::back_inserter(common));
+      const size_t smaller = std::min(place.inlier_landmarks.size(), other.inlier_landmarks.size());
+      return static_cast<double>(common.size()) >= options_.same_place_overlap * smaller;
+    });
+    if (same != posed.end()) {
+      std::vector<size_t> frames = same->key_frames;
+      for (const size_t f : place.key_frames) {
+        if (std::find(frames.begin(), frames.end(), f) == frames.end()) frames.push_back(f);
+      }
+      VisualPlace pooled = PosePlace(shot.camera, features.keypoints, matches, in_frames(frames),
+                                     pose, options_.seed + p);
+      account(pooled);
+      double pooled_mass = 0.0;
+      for (const size_t f : frames) pooled_mass += mass[f];
+      if (!pooled.pose.success || pooled.pose.num_inliers < same->pose.num_inliers) {
+        same->retrieval_probability = pooled_mass;  // keep the better pose
+        same->key_frames = frames;
+        continue;
+      }
+      pooled.key_frames = frames;
+      pooled.retrieval_probability = pooled_mass;
+      *same = std::move(pooled);
+      continue;
+    }
+    (place.pose.success ? posed : failed).push_back(std::move(place));
+  }
+
+  // Probabilities among the posed places; the map's area.
+  size_t max_inliers = 0;
+  for (const VisualPlace& place : posed)
+    max_inliers = std::max(max_inliers, place.pose.num_inliers);
+  double sum = 0.0;
+  for (VisualPlace& place : posed) {
+    const double gap =
+        static_cast<double>(place.pose.num_inliers) - static_cast<double>(max_inliers);
+    place.probability = place.retrieval_probability * std::exp(gap / options_.inlier_temperature);
+    sum += place.probability;
+    const Eigen::Vector3d c = CameraCenterInWorld(place.pose.cam_from_world);
+    place.inside_area =
+        (c.array() >= area_.min.array()).all() && (c.array() <= area_.max.array()).all();
+  }
+  for (VisualPlace& place : posed) place.probability = sum > 0.0 ? place.probability / sum : 0.0;
+  std::stable_sort(posed.begin(), posed.end(), [](const VisualPlace& a, const VisualPlace& b) {
+    return a.probability > b.probability;
+  });
+  result.places = std::move(posed);
+  for (VisualPlace& place : failed) result.places.push_back(std::move(place));
+
+  if (result.places.empty() || !result.places.front().pose.success) {
+    std::string reason = std::to_string(result.num_matches) + " 2D-3D matches in " +
+                         std::to_string(num_places) + " candidate places, none posed";
+    if (!result.places.empty()) reason += " (best: " + result.places.front().pose.reason + ")";
+    return finish(reason);
+  }
+  const VisualPlace& best = result.places.front();
+  result.cam_from_map = best.pose.cam_from_world;
+  result.position_in_map = CameraCenterInWorld(best.pose.cam_from_world);
+  if (best.pose.has_covariance) result.position_covariance = best.pose.center_covariance_in_world;
+  // The map's own registration error, spread evenly over the three axes.
+  result.position_covariance.diagonal().array() += registration_rms_ * registration_rms_ / 3.0;
+  const Eigen::Vector3d axis =
+      best.pose.cam_from_world.rotation.inverse() * Eigen::Vector3d::UnitZ();
+  result.heading_deg = std::fmod(std::atan2(axis.x(), axis.y()) * kRadToDeg + 360.0, 360.0);
+  result.pitch_deg = std::asin(std::clamp(axis.z(), -1.0, 1.0)) * kRadToDeg;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> horizontal(
+      result.position_covariance.topLeftCorner<2, 2>());
+  result.accuracy = std::sqrt(kChi2Two95 * std::max(0.0, horizontal.eigenvalues().maxCoeff()));
+  for (const size_t l : best.inlier_landmarks) {
+    result.landmark_distances.push_back(
+        (map_.landmarks[l].position_in_map - result.position_in_map).norm());
+  }
+  std::sort(result.landmark_distances.begin(), result.landmark_distances.end());
+  // The inlier matches of the best place, for the debug image.
+  for (const LandmarkMatch& m : matches) {
+    if (std::binary_search(best.inlier_landmarks.begin(), best.inlier_landmarks.end(),
+                           m.landmark)) {
+      result.inlier_matches.emplace_back(m.feature, m.landmark);
+    }
+  }
+
+  const size_t inliers = best.pose.num_inliers;
+  if (inliers < static_cast<size_t>(options_.min_inliers)) {
+    return finish("too few inliers: " + std::to_string(inliers) + " of " +
+                  std::to_string(best.num_matches) + " matches (at least " +
+                  std::to_string(options_.min_inliers) + ")");
+  }
+  if (!best.inside_area) {
+    return finish("the pose lies outside the map's area (" + std::to_string(inliers) +
+                  " inliers): a wrong place");
+  }
+  if (result.places.size() > 1 && result.places[1].pose.success &&
+      result.places[1].probability >= options_.ambiguity_ratio * best.probability) {
+    return finish("ambiguous: two places, " + std::to_string(inliers) + " and " +
+                  std::to_string(result.places[1].pose.num_inliers) + " inliers");
+  }
+  result.accepted = true;
+  return finish(std::to_string(inliers) + " inliers of " + std::to_string(best.num_matches) +
+                " matches, " + std::to_string(best.pose.rms_error_px) + " px rms");
+}
+
+namespace {
+
+nlohmann::json Matrix3Json(const Eigen::Matrix3d& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+  return rows;
+}
+
+}  // namespace
+
+nlohmann::json VisionResultJson(const Map& map, const Shot& shot, const VisionResult& result,
+                                const ShotRecord* record) {
+  nlohmann::json out;
+  out["image"] = record ? record->image : shot.path;
+  if (record && record->report_id) out["report_id"] = *record->report_id;
+  if (record && record->track_id) out["track_id"] = *record->track_id;
+  if (record && record->time_s) out["time_s"] = *record->time_s;
+  const bool posed = !result.places.empty() && result.places.front().pose.success;
+  if (result.accepted) {
+    if (map.origin) {
+      const Geodetic where = EnuFrame(*map.origin).ToGeodetic(result.position_in_map);
+      out["location"] = {{"lat", where.lat_deg}, {"lng", where.lon_deg}};
+      out["altitude"] = where.alt_m;
+    }
+    out["accuracy"] = result.accuracy;
+    out["covariance_enu"] = Matrix3Json(result.position_covariance);
+    out["pose"] = PoseJson(result.cam_from_map);
+    out["heading_deg"] = result.heading_deg;
+  }
+  out["frame"] = map.origin ? "ENU metres about the map's origin" : "the map's own frame";
+  out["modalities_used"] =
+      result.accepted ? nlohmann::json::array({"vision"}) : nlohmann::json::array();
+
+  nlohmann::json vision;
+  vision["status"] = result.accepted ? "accepted" : "rejected";
+  vision["reason"] = result.reason;
+  vision["image_size"] = {result.width, result.height};
+  vision["intrinsics_source"] = shot.intrinsics_source;
+  vision["detection_scale"] = result.detection_scale;
+  vision["features"] = result.num_features;
+  vision["matches"] = result.num_matches;
+  if (posed) {
+    const VisualPlace& best = result.places.front();
+    vision["inliers"] = best.pose.num_inliers;
+    vision["rms_error_px"] = best.pose.rms_error_px;
+    vision["pose"] = PoseJson(result.cam_from_map);
+    vision["covariance_6x6"] = nlohmann::json::array();
+    for (int r = 0; r < 6; ++r) {
+      nlohmann::json row = nlohmann::json::array();
+      for (int c = 0; c < 6; ++c) {
+        const double v = best.pose.covariance_6x6(r, c);
+        row.push_back(std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr));
+      }
+      vision["covariance_6x6"].push_back(row);
+    }
+    vision["heading_deg"] = result.heading_deg;
+    vision["pitch_deg"] = result.pitch_deg;
+    vision["accuracy"] = result.accuracy;
+    const std::vector<double>& d = result.landmark_distances;
+    if (!d.empty()) {
+      vision["landmark_distances"] = {
+          {"nearest", std::vector<double>(
+                          d.begin(), d.begin() + std::min<long>(3, static_cast<long>(d.size())))},
+          {"median", d[d.size() / 2]},
+          {"max", d.back()}};
+    }
+  }
+  nlohmann::json retrieval = nlohmann::json::array();
+  for (size_t i = 0; i < result.retrieval.candidates.size() && i < 10; ++i) {
+    const RetrievalCandidate& c = result.retrieval.candidates[i];
+    retrieval.push_back({{"key_frame", map.key_frames[c.key_frame].name},
+                         {"distance", c.distance},
+                         {"probability", c.probability}});
+  }
+  vision["retrieval"] = {{"candidates", result.retrieval.candidates.size()},
+                         {"null_median", result.retrieval.null_median},
+                         {"null_spread", result.retrieval.null_spread},
+                         {"top", retrieval}};
+  nlohmann::json places = nlohmann::json::array();
+  for (const VisualPlace& place : result.places) {
+    nlohmann::json p;
+    nlohmann::json names = nlohmann::json::array();
+    for (const size_t k : place.key_frames) names.push_back(map.key_frames[k].name);
+    p["key_frames"] = names;
+    p["retrieval_probability"] = place.retrieval_probability;
+    p["matches"] = place.num_matches;
+    if (place.pose.success) {
+      p["inliers"] = place.pose.num_inliers;
+      p["probability"] = place.probability;
+      p["inside_area"] = place.inside_area;
+      p["pose"] = PoseJson(place.pose.cam_from_world);
+      if (place.pose.has_covariance) {
+        p["position_covariance"] = Matrix3Json(place.pose.center_covariance_in_world);
+      }
+    } else {
+      p["reason"] = place.pose.reason;
+    }
+    places.push_back(p);
+  }
+  vision["places"] = places;
+  const VisionTimings& t = result.timings;
+  vision["timing_s"] = {{"features", t.features},     {"retrieval", t.retrieval},
+                        {"matching", t.matching},     {"ransac", t.ransac},
+                        {"refinement", t.refinement}, {"total", t.total}};
+  out["vision"] = vision;
+  return out;
+}
+
+}  // namespace bimodal

@@ -1,0 +1,161 @@
+// The localizer's vision half (issue 7): one shot placed in a map.
+//
+//   features   grid SIFT of the shot (shared/features), detected at most
+//              `max_image_size` pixels on the longer side (keypoints in full
+//              resolution pixels), with the map's own feature options
+//   retrieval  signature distances -> a probability over key frames (retrieval.h)
+//   matching   the shot's descriptors against the map's landmarks (those of
+//              the key frames in the search area, when there is one) through
+//              the map's descriptor index (landmark_index.h), Lowe's ratio test
+//   places     the `max_places` key frames most matches vote for (a match
+//              votes for each key frame seeing its landmark), each with its
+//              covisible neighbours; a place's retrieval mass is the sum of
+//              its key frames' retrieval probabilities
+//   pose       per candidate place: P3P RANSAC on that place's 2D-3D matches, robust
+//              refinement and the 6x6 covariance (shared/estimators);
+//              places whose inliers are mostly the same landmarks are one
+//              place (their matches pooled, the pose estimated again)
+//   decision   each posed place gets the probability
+//                p_i ∝ retrieval mass_i x exp((inliers_i - max inliers) / kappa),
+//              kappa = `inlier_temperature` (an inlier count is evidence: ten
+//              more inliers weigh e times more). The best is accepted unless
+//              it has fewer than `min_inliers`, lies outside the map's area,
+//              or another place is nearly as probable (`ambiguity_ratio`);
+//              then vision is rejected with the reason, and the places are
+//              still listed for the fusion to weigh.
+//
+// The map is never changed.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "localizer/landmark_index.h"
+#include "localizer/retrieval.h"
+#include "localizer/shot.h"
+#include "shared/estimators/absolute_pose.h"
+#include "shared/features/grid_sift.h"
+#include "shared/features/signature.h"
+#include "shared/map/map.h"
+#include "shared/tables/shots.h"
+
+namespace bimodal {
+
+struct VisionOptions {
+  // Longest side the shot's features are detected at; 0 keeps full size.
+  // 1600 by measurement (issue 7's note): SIFT's time falls with the pixel
+  // count while the fountain error stays within 10 mm.
+  int max_image_size = 1600;
+  RetrievalOptions retrieval;
+  int max_places = 5;            // most voted key frames tried as places
+  int covisible_neighbours = 2;  // key frames sharing most landmarks, added to a place
+  LandmarkIndexOptions index;
+  double ratio = 0.8;  // Lowe's ratio test
+  // RANSAC threshold and refinement in pixels of the detection scale (scaled
+  // up with the shot when it is detected smaller).
+  AbsolutePoseOptions pose;
+  int min_inliers = 20;
+  double inlier_temperature = 10.0;  // kappa above
+  double ambiguity_ratio = 0.5;      // second place's probability / best's to reject
+  double same_place_overlap = 0.3;   // shared inlier landmarks / the smaller set
+  // The map's area: the box of key-frame centres and the 2nd-98th percentile
+  // of landmarks, grown by this fraction of its diagonal on every side.
+  double area_margin = 0.25;
+  uint64_t seed = 1;
+
+  void Check() const;  // throws ConfigError naming the field
+};
+
+struct VisualPlace {
+  std::vector<size_t> key_frames;        // indices into Map::key_frames; the first retrieved
+  double retrieval_probability = 0.0;    // mass of the retrieved key frames in it
+  size_t num_matches = 0;                // 2D-3D matches to its landmarks
+  AbsolutePoseResult pose;               // cam_from_world = cam_from_map
+  std::vector<size_t> inlier_landmarks;  // indices into Map::landmarks
+  double probability = 0.0;              // among the posed places (0 when not posed)
+  bool inside_area = true;
+};
+
+struct VisionTimings {
+  double features = 0.0, retrieval = 0.0, matching = 0.0, ransac = 0.0, refinement = 0.0,
+         total = 0.0;  // seconds
+};
+
+struct VisionResult {
+  bool accepted = false;
+  std::string reason;  // why rejected; a summary when accepted
+  int width = 0, height = 0;
+  double detection_scale = 1.0;  // full-resolution pixels per detection pixel
+  size_t num_features = 0;
+  size_t num_matches = 0;
+  RetrievalResult retrieval;
+  std::vector<VisualPlace> places;  // posed ones first, by decreasing probability
+  // Of places[0] when it was posed (accepted or not):
+  Rigid3d cam_from_map;
+  Eigen::Vector3d position_in_map = Eigen::Vector3d::Zero();
+  // The pose's (from the inliers) plus the map's registration variance
+  // (kRegistrationRmsParameter squared / 3 on each axis); map units^2.
+  Eigen::Matrix3d position_covariance = Eigen::Matrix3d::Zero();
+  double heading_deg = 0.0;  // of the optical axis, clockwise from the map's +y (north)
+  double pitch_deg = 0.0;    // above the map's horizontal plane
+  double accuracy = 0.0;     // horizontal radius holding the truth with 95% (map units)
+  std::vector<double> landmark_distances;  // to the inliers, ascending (the paper's L_A, ...)
+  std::vector<Keypoint> shot_keypoints;    // for the debug image
+  std::vector<std::pair<int, size_t>> inlier_matches;  // (shot keypoint, landmark)
+  VisionTimings timings;
+};
+
+// Feature and signature options as the map was built with (its build
+// parameters; the defaults where it does not record them).
+GridSiftOptions FeatureOptionsOfMap(const Map& map);
+SignatureOptions SignatureOptionsOfMap(const Map& map);
+
+class VisionLocalizer {
+ public:
+  // Builds the descriptor index and the covisibility of key frames; keeps a
+  // reference to `map`, which must outlive it.
+  VisionLocalizer(const Map& map, const VisionOptions& options);
+
+  // Throws only on a broken option; a shot that cannot be placed is a
+  // rejected result with its reason.
+  VisionResult Localize(const Shot& shot) const;
+  // With a search area for this shot (from the radio estimate).
+  VisionResult Localize(const Shot& shot, const std::optional<SearchArea>& area) const;
+
+  const Map& map() const { return map_; }
+
+ private:
+  struct Area {
+    Eigen::Vector3d min, max;
+  };
+  VisualPlace PosePlace(const Camera& camera, const std::vector<Keypoint>& keypoints,
+                        const std::vector<LandmarkMatch>& matches,
+                        const std::vector<char>& in_place, const AbsolutePoseOptions& pose,
+                        uint64_t seed) const;
+
+  const Map& map_;
+  VisionOptions options_;
+  GridSiftOptions features_;
+  SignatureOptions signature_;
+  LandmarkIndex index_;
+  std::vector<std::vector<size_t>> landmarks_of_frame_;  // indices into Map::landmarks
+  std::vector<std::vector<size_t>> frames_of_landmark_;  // indices into Map::key_frames
+  std::vector<std::vector<size_t>> neighbours_;          // covisible key frames, most first
+  Area area_;
+  double registration_rms_ = 0.0;  // map units
+};
+
+// The vision result as the JSON of FORMATS.md ("Localization result"): the
+// top level "location", "accuracy", "covariance_enu" and "pose" when
+// accepted ("location" only for a geo-registered map), and "vision" with the
+// status, reason, retrieval, places and timings.
+// `record` (the shots CSV row) supplies report_id, track_id and time_s.
+nlohmann::json VisionResultJson(const Map& map, const Shot& shot, const VisionResult& result,
+                                const ShotRecord* record);
+
+}  // namespace bimodal

@@ -1,0 +1,249 @@
+// The vision pipeline on a synthetic planar scene: a textured plane 5 m in
+// front of the one key frame (its landmarks are the key frame's own SIFT
+// features back-projected onto the plane), and shots rendered from other
+// poses by the plane's homography. Real SIFT, real index, real P3P RANSAC;
+// the truth is exact, so the tolerances come from pixel noise alone.
+#include <cmath>
+#include <iostream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "localizer/retrieval.h"
+#include "localizer/vision.h"
+#include "shared/features/grid_sift.h"
+#include "shared/features/signature.h"
+#include "shared/util/error.h"
+
+namespace bimodal {
+namespace {
+
+constexpr double kPlaneDepth = 5.0;  // metres, the plane z = 5 of the key frame
+
+Camera TestCamera() {
+  Camera camera;
+  camera.width = 640;
+  camera.height = 480;
+  camera.fx = camera.fy = 500.0;
+  camera.cx = 319.5;
+  camera.cy = 239.5;
+  return camera;
+}
+
+// Smoothed noise with blobs and boxes: corners and blobs at every scale.
+cv::Mat Texture(uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat noise(480, 640, CV_8UC1);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 3.0);
+  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
+  for (int i = 0; i < 150; ++i) {
+    const cv::Point a(rng.uniform(0, 640), rng.uniform(0, 480));
+    const int size = rng.uniform(4, 30);
+    const cv::Scalar colour(rng.uniform(0, 255));
+    if (i % 2 == 0) {
+      cv::circle(noise, a, size, colour, cv::FILLED);
+    } else {
+      cv::rectangle(noise, a, a + cv::Point(size, size * 2 / 3), colour, cv::FILLED);
+    }
+  }
+  cv::Mat bgr;
+  cv::cvtColor(noise, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+// A map of one key frame at the origin looking at the plane.
+Map PlaneMap(const cv::Mat& image) {
+  Map map;
+  map.cameras.push_back({1, TestCamera()});
+  const GridSiftOptions features_options;
+  const Features features = ExtractGridSift(image, features_options);
+  KeyFrame key;
+  key.frame_id = 0;
+  key.name = "key.png";
+  key.camera_id = 1;
+  key.keypoints = features.keypoints;
+  key.descriptors = features.descriptors;
+  key.signature = ComputeSignature(features, 16, SignatureOptions());
+  const Camera camera = TestCamera();
+  for (size_t i = 0; i < features.keypoints.size(); ++i) {
+    const Eigen::Vector3d ray =
+        camera.PixelToBearing({features.keypoints[i].x, features.keypoints[i].y});
+    Landmark landmark;
+    landmark.landmark_id = i;
+    landmark.position_in_map = ray * (kPlaneDepth / ray.z());
+    const auto row = features.descriptors.row(static_cast<Eigen::Index>(i));
+    landmark.descriptor.assign(row.data(), row.data() + row.size());
+    landmark.observations.push_back({0, static_cast<uint32_t>(i)});
+    map.landmarks.push_back(landmark);
+    key.landmark_ids.push_back(i);
+  }
+  map.key_frames.push_back(key);
+  map.Check("PlaneMap");
+  return map;
+}
+
+// The key frame's image of the plane seen from `cam_from_map`.
+Shot RenderShot(const cv::Mat& image, const Rigid3d& cam_from_map) {
+  const Camera camera = TestCamera();
+  const Eigen::Matrix3d k = camera.CalibrationMatrix();
+  const Eigen::Matrix3d r = cam_from_map.rotation.toRotationMatrix();
+  // H = K (R + t n^T / d) K^-1 for the plane n^T X = d, n = z.
+  const Eigen::Matrix3d h =
+      k * (r + cam_from_map.translation * Eigen::Vector3d::UnitZ().transpose() / kPlaneDepth) *
+      k.inverse();
+  cv::Mat homography(3, 3, CV_64F);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) homography.at<double>(i, j) = h(i, j);
+  }
+  Shot shot;
+  shot.path = "shot.png";
+  cv::warpPerspective(image, shot.image, homography, image.size(), cv::INTER_LINEAR,
+                      cv::BORDER_CONSTANT, cv::Scalar(128, 128, 128));
+  shot.camera = camera;
+  shot.intrinsics_source = "file";
+  return shot;
+}
+
+Rigid3d ShotPose() {
+  // 8 degrees of yaw and 3 of pitch, 0.6 m right and 0.4 m towards the plane.
+  const Eigen::Quaterniond rotation(
+      Eigen::AngleAxisd(8.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()) *
+      Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+  const Eigen::Vector3d center(0.6, -0.1, 0.4);
+  return Rigid3d(rotation, -(rotation * center));
+}
+
+class VisionTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    texture_ = Texture(7);
+    map_ = PlaneMap(texture_);
+  }
+  cv::Mat texture_;
+  Map map_;
+};
+
+TEST_F(VisionTest, PlacesAShotOfTheMappedPlane) {
+  const VisionLocalizer localizer(map_, VisionOptions());
+  const Rigid3d truth = ShotPose();
+  const VisionResult result = localizer.Localize(RenderShot(texture_, truth));
+  ASSERT_TRUE(result.accepted) << result.reason;
+  ASSERT_FALSE(result.places.empty());
+  std::cout << "[ measured ] plane shot: " << result.places.front().pose.num_inliers
+            << " inliers, position error "
+            << (result.position_in_map - CameraCenterInWorld(truth)).norm() * 1000.0
+            << " mm, rotation error "
+            << result.cam_from_map.rotation.angularDistance(truth.rotation) * 180.0 / M_PI
+            << " deg, accuracy " << result.accuracy << " m\n";
+  EXPECT_GE(result.places.front().pose.num_inliers, 100u);
+  // At 5 m with f = 500 a pixel is 1 cm on the plane; over ~1000 inliers
+  // with SIFT's sub-pixel noise on a resampled image the pose is good to a
+  // fraction of a millimetre (0.12 mm measured): 2 mm and 0.05 degrees.
+  EXPECT_LT((result.position_in_map - CameraCenterInWorld(truth)).norm(), 0.002);
+  EXPECT_LT(result.cam_from_map.rotation.angularDistance(truth.rotation) * 180.0 / M_PI, 0.05);
+  EXPECT_GT(result.accuracy, 0.0);
+  EXPECT_EQ(result.retrieval.candidates.size(), 1u);
+  EXPECT_DOUBLE_EQ(result.retrieval.candidates.front().probability, 1.0);
+  // The inliers' distances (the paper's L_A, L_B, ...) are those to the plane.
+  ASSERT_FALSE(result.landmark_distances.empty());
+  EXPECT_GT(result.landmark_distances.front(), kPlaneDepth - 0.5);
+  EXPECT_LT(result.landmark_distances.back(), 8.0);
+  EXPECT_GT(result.timings.total, 0.0);
+}
+
+TEST_F(VisionTest, SameShotSameSeedSameResult) {
+  const VisionLocalizer localizer(map_, VisionOptions());
+  const Shot shot = RenderShot(texture_, ShotPose());
+  const VisionResult a = localizer.Localize(shot);
+  const VisionResult b = VisionLocalizer(map_, VisionOptions()).Localize(shot);
+  ASSERT_TRUE(a.accepted && b.accepted);
+  EXPECT_EQ(a.cam_from_map.translation, b.cam_from_map.translation);
+  EXPECT_EQ(a.cam_from_map.rotation.coeffs(), b.cam_from_map.rotation.coeffs());
+  EXPECT_EQ(a.places.front().pose.num_inliers, b.places.front().pose.num_inliers);
+}
+
+TEST_F(VisionTest, RejectsAShotOfAnotherPlace) {
+  const VisionLocalizer localizer(map_, VisionOptions());
+  const VisionResult result = localizer.Localize(RenderShot(Texture(99), ShotPose()));
+  EXPECT_FALSE(result.accepted);
+  EXPECT_FALSE(result.reason.empty());
+}
+
+TEST_F(VisionTest, RejectsABlankShot) {
+  const VisionLocalizer localizer(map_, VisionOptions());
+  Shot shot = RenderShot(texture_, ShotPose());
+  shot.image.setTo(cv::Scalar(128, 128, 128));
+  const VisionResult result = localizer.Localize(shot);
+  EXPECT_FALSE(result.accepted);
+  EXPECT_EQ(result.num_features, 0u);
+}
+
+TEST_F(VisionTest, SearchAreaWithoutKeyFramesRejects) {
+  const VisionLocalizer localizer(map_, VisionOptions());
+  const VisionResult result =
+      localizer.Localize(RenderShot(texture_, ShotPose()), SearchArea{{100.0, 0.0}, 10.0});
+  EXPECT_FALSE(result.accepted);
+  EXPECT_NE(result.reason.find("search area"), std::string::npos) << result.reason;
+  // An area holding the key frame changes nothing.
+  EXPECT_TRUE(
+      localizer.Localize(RenderShot(texture_, ShotPose()), SearchArea{{0.0, 0.0}, 10.0}).accepted);
+}
+
+TEST_F(VisionTest, MapWithoutRecordedOptionsUsesTheDefaults) {
+  EXPECT_EQ(FeatureOptionsOfMap(map_).grid_rows, 4);
+  EXPECT_EQ(SignatureOptionsOfMap(map_).kind, SignatureKind::kWords);
+  map_.build.parameters["grid"] = "3by3";
+  EXPECT_THROW(FeatureOptionsOfMap(map_), ConfigError);
+}
+
+TEST(RetrievalTest, ProbabilitiesFavourTheNearestSignature) {
+  Map map;
+  map.cameras.push_back({1, TestCamera()});
+  // Eight key frames 10 m apart; signatures of 16 bytes, frame k with k * 4
+  // bits flipped against the shot's.
+  const std::vector<uint8_t> shot(16, 0);
+  for (uint32_t k = 0; k < 8; ++k) {
+    KeyFrame key;
+    key.frame_id = k;
+    key.name = "k" + std::to_string(k);
+    key.camera_id = 1;
+    key.cam_from_map = Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-10.0 * k, 0, 0));
+    key.signature.assign(16, 0);
+    for (uint32_t b = 0; b < 4 * k + 2; ++b) key.signature[b / 8] |= 1u << (b % 8);
+    map.key_frames.push_back(key);
+  }
+  const RetrievalResult result = Retrieve(map, shot, RetrievalOptions());
+  ASSERT_EQ(result.candidates.size(), 8u);
+  double sum = 0.0;
+  for (size_t i = 0; i < result.candidates.size(); ++i) {
+    sum += result.candidates[i].probability;
+    EXPECT_EQ(result.candidates[i].key_frame, i);  // nearest first
+    if (i > 0) {
+      EXPECT_LT(result.candidates[i].probability, result.candidates[i - 1].probability);
+    }
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  // A hotter softmax spreads the mass.
+  RetrievalOptions hot;
+  hot.temperature = 10.0;
+  EXPECT_LT(Retrieve(map, shot, hot).candidates.front().probability,
+            result.candidates.front().probability);
+  // The search area keeps frames 2 and 3 (centres at x = 20 and 30).
+  RetrievalOptions area;
+  area.search_area = SearchArea{{25.0, 0.0}, 6.0};
+  const RetrievalResult near = Retrieve(map, shot, area);
+  ASSERT_EQ(near.candidates.size(), 2u);
+  EXPECT_EQ(near.candidates[0].key_frame, 2u);
+  // A signature of another layout matches nothing, with the reason.
+  const RetrievalResult none = Retrieve(map, std::vector<uint8_t>(8, 0), RetrievalOptions());
+  EXPECT_TRUE(none.candidates.empty());
+  EXPECT_FALSE(none.reason.empty());
+  RetrievalOptions bad;
+  bad.temperature = 0.0;
+  EXPECT_THROW(Retrieve(map, shot, bad), ConfigError);
+}
+
+}  // namespace
+}  // namespace bimodal
