@@ -45,7 +45,8 @@ LandmarkIndex::LandmarkIndex(const Map& map, const LandmarkIndexOptions& options
     for (int c = 0; c < 128; ++c) row[c] = rows[r][c];
   }
   // FLANN draws its split dimensions from OpenCV's thread-local generator
-  // (and std::rand for shuffles): seed both, and restore OpenCV's after.
+  // and shuffles with std::random_shuffle (std::rand): seed both, and
+  // restore OpenCV's after (nothing else in the project uses std::rand).
   const cv::RNG saved = cv::theRNG();
   cv::theRNG() = cv::RNG(options.seed);
   std::srand(static_cast<unsigned>(options.seed));
@@ -71,11 +72,12 @@ std::vector<LandmarkMatch> LandmarkIndex::Match(const DescriptorMatrix& descript
   for (int r = 0; r < queries.rows; ++r) {
     const int* row_indices = indices.ptr<int>(r);
     const float* row_d2 = distances2.ptr<float>(r);
-    int first = -1;
+    int first = -1, valid = 0;
     size_t first_landmark = 0;
-    float second_d2 = row_d2[k - 1];  // bound when no other allowed landmark is among the k
+    float second_d2 = -1.0f;
     for (int j = 0; j < k; ++j) {
       if (row_indices[j] < 0) break;
+      valid = j + 1;
       const size_t landmark = landmark_of_row_[static_cast<size_t>(row_indices[j])];
       if (!allowed.empty() && !allowed[landmark]) continue;
       if (first < 0) {
@@ -86,11 +88,27 @@ std::vector<LandmarkMatch> LandmarkIndex::Match(const DescriptorMatrix& descript
         break;
       }
     }
-    if (first < 0 || first == k - 1) continue;
-    if (!(row_d2[first] < ratio2 * second_d2)) continue;
+    if (second_d2 < 0.0f) {
+      // No other allowed landmark among the k: the k-th bounds its distance,
+      // when the search returned all k and the first allowed is not the k-th.
+      if (valid < k || first == k - 1) continue;
+      second_d2 = row_d2[k - 1];
+    }
+    if (first < 0 || !(row_d2[first] < ratio2 * second_d2)) continue;
     matches.push_back({r, first_landmark, std::sqrt(std::max(0.0f, row_d2[first]))});
   }
-  return matches;
+  // One feature per landmark: the nearest (several SIFT orientations at one
+  // spot would otherwise count one landmark several times).
+  std::map<size_t, size_t> best;  // landmark -> index in matches
+  for (size_t i = 0; i < matches.size(); ++i) {
+    const auto [it, inserted] = best.emplace(matches[i].landmark, i);
+    if (!inserted && matches[i].distance < matches[it->second].distance) it->second = i;
+  }
+  std::vector<LandmarkMatch> unique;
+  for (size_t i = 0; i < matches.size(); ++i) {
+    if (best.at(matches[i].landmark) == i) unique.push_back(matches[i]);
+  }
+  return unique;
 }
 
 }  // namespace bimodal

@@ -7,6 +7,8 @@
 // about `checks` distance evaluations whatever the map's size (the trees'
 // depth grows with its logarithm), where exhaustive matching grows with it.
 //
+// A landmark is matched by one shot feature at most (the nearest).
+//
 // Queries may be restricted to a subset of landmarks (those the retrieved key
 // frames see): of the k nearest in the whole map, those outside the subset
 // are skipped. Lowe's ratio test then compares the nearest allowed landmark
@@ -16,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>

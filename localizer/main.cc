@@ -75,6 +75,20 @@ void AddVisionCommand(CLI::App& app, VisionCommand& c) {
                      "Folder of the map's key-frame images, for --debug-image");
 }
 
+// The shot of a command line or a shots CSV row; errors about the image
+// also name the CSV's line.
+Shot LoadShotOf(const ShotRecord& record, const VisionCommand& c, const Map& map) {
+  if (c.shots_path.empty()) return LoadShot(record.image_path, c.intrinsics_path, map);
+  const std::string where = c.shots_path + ":" + std::to_string(record.line) + ", field 'image'";
+  try {
+    return LoadShot(record.image_path, c.intrinsics_path, map);
+  } catch (const IoError& error) {
+    throw IoError(where, error.what());
+  } catch (const InputError& error) {
+    throw InputError(c.shots_path, record.line, "image", error.what());
+  }
+}
+
 int RunVision(const VisionCommand& c) {
   if (c.image.empty() == c.shots_path.empty()) {
     throw UsageError("vision: give one shot image or --shots CSV, not both");
@@ -104,12 +118,12 @@ int RunVision(const VisionCommand& c) {
   }
   const Map map = ReadMap(c.map_path);
   if (!map.origin) LogWarning() << c.map_path << ": not geo-registered; positions in its own frame";
-  const VisionLocalizer localizer(map, options);
+  const VisionLocalizer localizer(map, options, c.map_path);
   std::ostringstream out;
   Progress progress("shots placed", records.size());
   size_t accepted = 0;
   for (const ShotRecord& record : records) {
-    const Shot shot = LoadShot(record.image_path, c.intrinsics_path, map);
+    const Shot shot = LoadShotOf(record, c, map);
     const VisionResult result = localizer.Localize(shot);
     if (result.accepted) ++accepted;
     const nlohmann::json json =

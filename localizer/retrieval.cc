@@ -80,12 +80,15 @@ RetrievalResult Retrieve(const Map& map, const std::vector<uint8_t>& shot_signat
     c.score = (result.null_median - c.distance) / result.null_spread;
     max_score = std::max(max_score, c.score);
   }
-  double sum = 0.0;
-  for (RetrievalCandidate& c : result.candidates) {
-    c.probability = std::exp((c.score - max_score) / options.temperature);
-    sum += c.probability;
+  double sum = 0.0;  // at least 1: the best term is exp(0)
+  for (const RetrievalCandidate& c : result.candidates) {
+    sum += std::exp((c.score - max_score) / options.temperature);
   }
-  for (RetrievalCandidate& c : result.candidates) c.probability /= sum;
+  const double log_sum = std::log(sum);
+  for (RetrievalCandidate& c : result.candidates) {
+    c.log_probability = (c.score - max_score) / options.temperature - log_sum;
+    c.probability = std::exp(c.log_probability);
+  }
   std::stable_sort(result.candidates.begin(), result.candidates.end(),
                    [](const RetrievalCandidate& a, const RetrievalCandidate& b) {
                      return a.probability > b.probability;

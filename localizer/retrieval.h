@@ -9,10 +9,12 @@
 // null spreads nearer than chance it is. The probability is the softmax
 //   p_k = exp(z_k / T) / sum_j exp(z_j / T)
 // with temperature T (default 1). With fewer than 5 key frames the spread is
-// not measurable; s is then sqrt of the mean distance (a binomial spread).
+// not measurable; s is then the square root of the median distance (about a
+// binomial spread).
 //
-// A search area (an ENU centre and radius, from the radio estimate) sets
-// p_k = 0 for key frames whose centre lies horizontally outside it.
+// A search area (an ENU centre and radius, from the radio estimate) leaves
+// out the key frames whose centre lies horizontally outside it (p_k = 0);
+// the null population is still every key frame's.
 #pragma once
 
 #include <cstdint>
@@ -42,6 +44,7 @@ struct RetrievalCandidate {
   int distance = 0;      // Hamming distance of signatures
   double score = 0.0;    // z (see above)
   double probability = 0.0;
+  double log_probability = 0.0;  // exact where `probability` underflows to 0
 };
 
 struct RetrievalResult {

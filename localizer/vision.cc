@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <optional>
 #include <set>
+#include <string_view>
 #include <utility>
 
 #include <Eigen/Eigenvalues>
@@ -11,6 +14,7 @@
 #include "shared/geodesy/geodesy.h"
 #include "shared/map/pose_json.h"
 #include "shared/util/error.h"
+#include "shared/util/numbers.h"
 #include "shared/util/timer.h"
 
 namespace bimodal {
@@ -26,16 +30,18 @@ std::string Parameter(const Map& map, const std::string& name, const std::string
   return found == map.build.parameters.end() || found->second.empty() ? fallback : found->second;
 }
 
-int IntParameter(const Map& map, const std::string& name, int fallback) {
+[[noreturn]] void BadParameter(const std::string& map_name, const std::string& name,
+                               const std::string& text, const std::string& expected) {
+  throw InputError(map_name, 0, "build.parameters." + name,
+                   "'" + text + "' is not " + expected + " (the map's build records are broken)");
+}
+
+int IntParameter(const Map& map, const std::string& map_name, const std::string& name,
+                 int fallback) {
   const std::string text = Parameter(map, name, std::to_string(fallback));
-  try {
-    size_t used = 0;
-    const int value = std::stoi(text, &used);
-    if (used == text.size()) return value;
-  } catch (const std::exception&) {
-    // refused below
-  }
-  throw ConfigError("the map's build parameter " + name + " is not an integer: '" + text + "'");
+  const std::optional<int64_t> value = ParseInt64(text);
+  if (!value || *value < 0 || *value > 1000000) BadParameter(map_name, name, text, "a count");
+  return static_cast<int>(*value);
 }
 
 double Percentile(std::vector<double> values, double q) {
@@ -45,6 +51,13 @@ double Percentile(std::vector<double> values, double q) {
 }
 
 double Seconds(const Timer& timer) { return timer.ElapsedSeconds(); }
+
+// log(exp(a) + exp(b)), with -inf as log(0).
+double LogAdd(double a, double b) {
+  if (a < b) std::swap(a, b);
+  if (b == -std::numeric_limits<double>::infinity()) return a;
+  return a + std::log1p(std::exp(b - a));
+}
 
 }  // namespace
 
@@ -66,49 +79,60 @@ void VisionOptions::Check() const {
   CheckOption(std::isfinite(area_margin) && area_margin >= 0.0, "area_margin must be >= 0");
 }
 
-GridSiftOptions FeatureOptionsOfMap(const Map& map) {
+GridSiftOptions FeatureOptionsOfMap(const Map& map, const std::string& map_name) {
   GridSiftOptions options;
   const std::string grid = Parameter(map, "grid", "4x4");
   const size_t x = grid.find('x');
-  try {
-    if (x == std::string::npos) throw std::invalid_argument(grid);
-    options.grid_rows = std::stoi(grid.substr(0, x));
-    options.grid_cols = std::stoi(grid.substr(x + 1));
-  } catch (const std::exception&) {
-    throw ConfigError("the map's build parameter grid is not ROWSxCOLS: '" + grid + "'");
+  const std::optional<int64_t> rows =
+      x == std::string::npos ? std::nullopt : ParseInt64(std::string_view(grid).substr(0, x));
+  const std::optional<int64_t> cols =
+      x == std::string::npos ? std::nullopt : ParseInt64(std::string_view(grid).substr(x + 1));
+  if (!rows || !cols || *rows < 1 || *cols < 1 || *rows > 64 || *cols > 64) {
+    BadParameter(map_name, "grid", grid, "ROWSxCOLS (1 to 64 each)");
   }
-  options.min_per_cell = IntParameter(map, "min_per_cell", options.min_per_cell);
-  options.max_features = IntParameter(map, "max_features", options.max_features);
-  options.root_sift = Parameter(map, "root_sift", "true") == "true";
-  options.Check();
+  options.grid_rows = static_cast<int>(*rows);
+  options.grid_cols = static_cast<int>(*cols);
+  options.min_per_cell = IntParameter(map, map_name, "min_per_cell", options.min_per_cell);
+  options.max_features = IntParameter(map, map_name, "max_features", options.max_features);
+  const std::string root_sift = Parameter(map, "root_sift", "true");
+  if (root_sift != "true" && root_sift != "false") {
+    BadParameter(map_name, "root_sift", root_sift, "true or false");
+  }
+  options.root_sift = root_sift == "true";
+  try {
+    options.Check();
+  } catch (const ConfigError& error) {
+    throw InputError(map_name, 0, "build.parameters", error.what());
+  }
   return options;
 }
 
-SignatureOptions SignatureOptionsOfMap(const Map& map) {
+SignatureOptions SignatureOptionsOfMap(const Map& map, const std::string& map_name) {
   SignatureOptions options;
-  options.kind = ParseSignatureKind(Parameter(map, "signature", "words"));
-  options.word_bits = IntParameter(map, "word_bits", options.word_bits);
-  options.Check();
+  const std::string kind = Parameter(map, "signature", "words");
+  if (kind != "words" && kind != "gist") BadParameter(map_name, "signature", kind, "words or gist");
+  options.kind = ParseSignatureKind(kind);
+  options.word_bits = IntParameter(map, map_name, "word_bits", options.word_bits);
+  if (options.word_bits < 3 || options.word_bits > 16) {
+    BadParameter(map_name, "word_bits", std::to_string(options.word_bits), "in [3, 16]");
+  }
   return options;
 }
 
-VisionLocalizer::VisionLocalizer(const Map& map, const VisionOptions& options)
+VisionLocalizer::VisionLocalizer(const Map& map, const VisionOptions& options,
+                                 const std::string& map_name)
     : map_(map),
       options_(options),
-      features_((options.Check(), FeatureOptionsOfMap(map))),
-      signature_(SignatureOptionsOfMap(map)),
+      features_((options.Check(), FeatureOptionsOfMap(map, map_name))),
+      signature_(SignatureOptionsOfMap(map, map_name)),
       index_(map, options.index) {
   features_.max_image_size = options.max_image_size;
   const std::string rms = Parameter(map, kRegistrationRmsParameter, "0");
-  try {
-    registration_rms_ = std::stod(rms);
-  } catch (const std::exception&) {
-    registration_rms_ = -1.0;
+  const std::optional<double> parsed = ParseDouble(rms);
+  if (!parsed || !std::isfinite(*parsed) || *parsed < 0.0) {
+    BadParameter(map_name, kRegistrationRmsParameter, rms, "a non-negative distance");
   }
-  if (!std::isfinite(registration_rms_) || registration_rms_ < 0.0) {
-    throw ConfigError(std::string("the map's build parameter ") + kRegistrationRmsParameter +
-                      " is not a non-negative number: '" + rms + "'");
-  }
+  registration_rms_ = *parsed;
   std::map<uint32_t, size_t> frame_index;
   for (size_t k = 0; k < map.key_frames.size(); ++k) frame_index[map.key_frames[k].frame_id] = k;
   landmarks_of_frame_.resize(map.key_frames.size());
@@ -233,8 +257,13 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
   // neighbours, a key frame already in a place not starting another.
   stage.Restart();
   std::vector<char> allowed;
-  std::vector<double> mass(map_.key_frames.size(), 0.0);
-  for (const RetrievalCandidate& c : result.retrieval.candidates) mass[c.key_frame] = c.probability;
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  std::vector<double> log_mass(map_.key_frames.size(), kNone);  // log retrieval probability
+  std::vector<char> candidate(map_.key_frames.size(), 0);       // in the search area
+  for (const RetrievalCandidate& c : result.retrieval.candidates) {
+    log_mass[c.key_frame] = c.log_probability;
+    candidate[c.key_frame] = 1;
+  }
   if (area) {
     allowed.assign(map_.landmarks.size(), 0);
     for (const RetrievalCandidate& c : result.retrieval.candidates) {
@@ -254,17 +283,24 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
   }
   std::stable_sort(ranked.begin(), ranked.end(),
                    [&](size_t a, size_t b) { return votes[a] > votes[b]; });
+  // A key frame's retrieval mass counts in the first place holding it only.
   std::vector<std::vector<size_t>> place_frames;
+  std::vector<double> place_log_mass;
   std::vector<char> in_a_place(map_.key_frames.size(), 0);
   for (const size_t k : ranked) {
     if (place_frames.size() == static_cast<size_t>(options_.max_places)) break;
     if (in_a_place[k]) continue;
     std::vector<size_t> frames{k};
     for (const size_t n : neighbours_[k]) {
-      if (!area || mass[n] > 0.0) frames.push_back(n);
+      if (candidate[n]) frames.push_back(n);
     }
-    for (const size_t f : frames) in_a_place[f] = 1;
+    double log_sum = kNone;
+    for (const size_t f : frames) {
+      if (!in_a_place[f]) log_sum = LogAdd(log_sum, log_mass[f]);
+      in_a_place[f] = 1;
+    }
     place_frames.push_back(frames);
+    place_log_mass.push_back(log_sum);
   }
   const size_t num_places = place_frames.size();
   result.timings.matching = Seconds(stage);
@@ -290,7 +326,7 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
                                   in_frames(place_frames[p]), pose, options_.seed + p);
     account(place);
     place.key_frames = place_frames[p];
-    for (const size_t f : place_frames[p]) place.retrieval_probability += mass[f];
+    place.log_retrieval_mass = place_log_mass[p];
     // The same place as one posed before: pool the matches, pose again.
     auto same = std::find_if(posed.begin(), posed.end(), [&](const VisualPlace& other) {
       if (!place.pose.success) return false;
@@ -309,16 +345,14 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
       VisualPlace pooled = PosePlace(shot.camera, features.keypoints, matches, in_frames(frames),
                                      pose, options_.seed + p);
       account(pooled);
-      double pooled_mass = 0.0;
-      for (const size_t f : frames) pooled_mass += mass[f];
-      if (!pooled.pose.success || pooled.pose.num_inliers < same->pose.num_inliers) {
-        same->retrieval_probability = pooled_mass;  // keep the better pose
-        same->key_frames = frames;
-        continue;
+      // Both retrieved key frames show this place: their masses add up,
+      // whichever pose is kept (the pooled one unless it lost inliers).
+      const double log_mass_sum = LogAdd(same->log_retrieval_mass, place.log_retrieval_mass);
+      if (pooled.pose.success && pooled.pose.num_inliers >= same->pose.num_inliers) {
+        pooled.key_frames = frames;
+        *same = std::move(pooled);
       }
-      pooled.key_frames = frames;
-      pooled.retrieval_probability = pooled_mass;
-      *same = std::move(pooled);
+      same->log_retrieval_mass = log_mass_sum;
       continue;
     }
     (place.pose.success ? posed : failed).push_back(std::move(place));
@@ -328,22 +362,30 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
   size_t max_inliers = 0;
   for (const VisualPlace& place : posed)
     max_inliers = std::max(max_inliers, place.pose.num_inliers);
-  double sum = 0.0;
+  // In logs: retrieval masses of far key frames underflow as probabilities.
+  double log_sum = kNone;
+  std::vector<double> log_weight;
   for (VisualPlace& place : posed) {
     const double gap =
         static_cast<double>(place.pose.num_inliers) - static_cast<double>(max_inliers);
-    place.probability = place.retrieval_probability * std::exp(gap / options_.inlier_temperature);
-    sum += place.probability;
+    log_weight.push_back(place.log_retrieval_mass + gap / options_.inlier_temperature);
+    log_sum = LogAdd(log_sum, log_weight.back());
     const Eigen::Vector3d c = CameraCenterInWorld(place.pose.cam_from_world);
     place.inside_area =
         (c.array() >= area_.min.array()).all() && (c.array() <= area_.max.array()).all();
   }
-  for (VisualPlace& place : posed) place.probability = sum > 0.0 ? place.probability / sum : 0.0;
+  for (size_t i = 0; i < posed.size(); ++i) {
+    posed[i].probability = std::exp(log_weight[i] - log_sum);
+  }
+
   std::stable_sort(posed.begin(), posed.end(), [](const VisualPlace& a, const VisualPlace& b) {
     return a.probability > b.probability;
   });
   result.places = std::move(posed);
   for (VisualPlace& place : failed) result.places.push_back(std::move(place));
+  for (VisualPlace& place : result.places) {
+    place.retrieval_probability = std::exp(place.log_retrieval_mass);
+  }
 
   if (result.places.empty() || !result.places.front().pose.success) {
     std::string reason = std::to_string(result.num_matches) + " 2D-3D matches in " +
@@ -382,6 +424,10 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
     return finish("too few inliers: " + std::to_string(inliers) + " of " +
                   std::to_string(best.num_matches) + " matches (at least " +
                   std::to_string(options_.min_inliers) + ")");
+  }
+  if (!best.pose.has_covariance) {
+    return finish("the pose's covariance could not be computed (degenerate geometry, " +
+                  std::to_string(inliers) + " inliers)");
   }
   if (!best.inside_area) {
     return finish("the pose lies outside the map's area (" + std::to_string(inliers) +

@@ -12,15 +12,17 @@
 //              covisible neighbours; a place's retrieval mass is the sum of
 //              its key frames' retrieval probabilities
 //   pose       per candidate place: P3P RANSAC on that place's 2D-3D matches, robust
-//              refinement and the 6x6 covariance (shared/estimators);
-//              places whose inliers are mostly the same landmarks are one
-//              place (their matches pooled, the pose estimated again)
+//              refinement and the 6x6 covariance (shared/estimators); two
+//              places sharing at least `same_place_overlap` of the smaller
+//              one's inlier landmarks are one place (their matches pooled,
+//              the pose estimated again)
 //   decision   each posed place gets the probability
 //                p_i ∝ retrieval mass_i x exp((inliers_i - max inliers) / kappa),
 //              kappa = `inlier_temperature` (an inlier count is evidence: ten
 //              more inliers weigh e times more). The best is accepted unless
-//              it has fewer than `min_inliers`, lies outside the map's area,
-//              or another place is nearly as probable (`ambiguity_ratio`);
+//              it has fewer than `min_inliers`, no covariance, lies outside
+//              the map's area, or another place is nearly as probable
+//              (`ambiguity_ratio`);
 //              then vision is rejected with the reason, and the places are
 //              still listed for the fusion to weigh.
 //
@@ -28,6 +30,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -72,8 +75,12 @@ struct VisionOptions {
 };
 
 struct VisualPlace {
-  std::vector<size_t> key_frames;        // indices into Map::key_frames; the first retrieved
-  double retrieval_probability = 0.0;    // mass of the retrieved key frames in it
+  std::vector<size_t> key_frames;  // indices into Map::key_frames; the first most voted for
+  // Retrieval mass of its key frames (each key frame's counted in the first
+  // place holding it), and its log (the probabilities of far key frames
+  // underflow).
+  double retrieval_probability = 0.0;
+  double log_retrieval_mass = -std::numeric_limits<double>::infinity();
   size_t num_matches = 0;                // 2D-3D matches to its landmarks
   AbsolutePoseResult pose;               // cam_from_world = cam_from_map
   std::vector<size_t> inlier_landmarks;  // indices into Map::landmarks
@@ -99,11 +106,17 @@ struct VisionResult {
   Rigid3d cam_from_map;
   Eigen::Vector3d position_in_map = Eigen::Vector3d::Zero();
   // The pose's (from the inliers) plus the map's registration variance
-  // (kRegistrationRmsParameter squared / 3 on each axis); map units^2.
+  // (kRegistrationRmsParameter squared / 3 on each axis); map units^2. The
+  // registration RMS of a geotagged map includes the GPS noise of the tags,
+  // so this errs on the large side there; the landmarks' own errors are not
+  // modelled.
   Eigen::Matrix3d position_covariance = Eigen::Matrix3d::Zero();
-  double heading_deg = 0.0;  // of the optical axis, clockwise from the map's +y (north)
-  double pitch_deg = 0.0;    // above the map's horizontal plane
-  double accuracy = 0.0;     // horizontal radius holding the truth with 95% (map units)
+  // Of the optical axis: clockwise from the map's +y, and above its x-y
+  // plane. True heading and pitch when the map is geo-registered (ENU); in a
+  // map's own frame they mean only what its axes mean.
+  double heading_deg = 0.0;
+  double pitch_deg = 0.0;
+  double accuracy = 0.0;  // horizontal radius holding the truth with 95% (map units)
   std::vector<double> landmark_distances;  // to the inliers, ascending (the paper's L_A, ...)
   std::vector<Keypoint> shot_keypoints;    // for the debug image
   std::vector<std::pair<int, size_t>> inlier_matches;  // (shot keypoint, landmark)
@@ -112,14 +125,17 @@ struct VisionResult {
 
 // Feature and signature options as the map was built with (its build
 // parameters; the defaults where it does not record them).
-GridSiftOptions FeatureOptionsOfMap(const Map& map);
-SignatureOptions SignatureOptionsOfMap(const Map& map);
+// A broken record throws InputError(map_name, 0, "build.parameters.<name>").
+GridSiftOptions FeatureOptionsOfMap(const Map& map, const std::string& map_name = "map");
+SignatureOptions SignatureOptionsOfMap(const Map& map, const std::string& map_name = "map");
 
 class VisionLocalizer {
  public:
   // Builds the descriptor index and the covisibility of key frames; keeps a
-  // reference to `map`, which must outlive it.
-  VisionLocalizer(const Map& map, const VisionOptions& options);
+  // reference to `map`, which must outlive it. `map_name` (its file) names
+  // the map in errors about its build records (InputError).
+  VisionLocalizer(const Map& map, const VisionOptions& options,
+                  const std::string& map_name = "map");
 
   // Throws only on a broken option; a shot that cannot be placed is a
   // rejected result with its reason.

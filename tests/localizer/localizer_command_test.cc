@@ -92,6 +92,16 @@ TEST(LocalizerCommandTest, VisionRefusesBadInputsAndKeepsOutputs) {
   EXPECT_FALSE(result.contains("location"));
   EXPECT_FALSE(result.contains("pose"));
   EXPECT_EQ(result["vision"]["intrinsics_source"], "map");
+  EXPECT_EQ(RunProjectCommand("localizer", "vision " + dir.File("shot.png") + map_arg +
+                                               " --search-center 1,2 --search-radius -3")
+                .exit_code,
+            5);
+  // The debug picture, even of a rejected shot; a CSV row's bad image names the row.
+  const auto debug = RunProjectCommand("localizer", "vision " + dir.File("shot.png") + map_arg +
+                                                        " --debug-image " + dir.File("d.png"));
+  EXPECT_EQ(debug.exit_code, 0) << debug.err;
+  EXPECT_FALSE(cv::imread(dir.File("d.png")).empty());
+  EXPECT_THAT(missing.err, HasSubstr("shots.csv:3"));
 }
 
 }  // namespace

@@ -58,11 +58,11 @@ TEST(VisionSampleTest, ShotsOfTheSampleScene) {
     const std::string image = r.at("image");
     ASSERT_TRUE(true_center.count(image)) << image;
     const bool placed = r.at("vision").at("status") == "accepted";
-    double error = INFINITY;
+    double error = INFINITY, accuracy = 0.0;
     if (placed) {
       const auto& p = r.at("pose").at("position_in_map");
       error = (Eigen::Vector3d(p[0], p[1], p[2]) - true_center[image]).norm();
-      const double accuracy = r.at("accuracy");
+      accuracy = r.at("accuracy");
       ++accepted;
       covered += error <= accuracy ? 1 : 0;
       // Wrong by more than 5 m with a radius that does not say so.
@@ -76,7 +76,7 @@ TEST(VisionSampleTest, ShotsOfTheSampleScene) {
       clear_within += error <= 0.5 ? 1 : 0;
     } else if (occluded[image] > 0.5) {
       ++heavy;
-      heavy_right += error <= 0.5 ? 1 : 0;
+      heavy_right += placed && (error <= 0.5 || error <= accuracy) ? 1 : 0;
       heavy_rejected += placed ? 0 : 1;
     }
   }
@@ -87,8 +87,12 @@ TEST(VisionSampleTest, ShotsOfTheSampleScene) {
             << " confidently wrong by more than 5 m\n";
   ASSERT_GT(clear, 0);
   EXPECT_GE(clear_within, 0.9 * clear);  // the issue's 90%
-  // The issue: heavily occluded shots right or rejected, and no shot ever
-  // more than 5 m wrong with a radius that hides it.
+  // The issue: heavily occluded shots right or rejected (the sample's
+  // occluders cover at most about 0.46 of a shot, so there may be none), and
+  // no shot ever more than 5 m wrong with a radius that hides it. Coverage
+  // of the radius is reported, not held: it does not model the landmarks'
+  // own errors (vision.h).
+  EXPECT_EQ(heavy_right + heavy_rejected, heavy);
   EXPECT_EQ(confidently_wrong, 0);
 }
 

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "localizer/landmark_index.h"
 #include "localizer/retrieval.h"
 #include "localizer/vision.h"
 #include "shared/features/grid_sift.h"
@@ -194,8 +195,74 @@ TEST_F(VisionTest, SearchAreaWithoutKeyFramesRejects) {
 TEST_F(VisionTest, MapWithoutRecordedOptionsUsesTheDefaults) {
   EXPECT_EQ(FeatureOptionsOfMap(map_).grid_rows, 4);
   EXPECT_EQ(SignatureOptionsOfMap(map_).kind, SignatureKind::kWords);
-  map_.build.parameters["grid"] = "3by3";
-  EXPECT_THROW(FeatureOptionsOfMap(map_), ConfigError);
+  for (const char* grid : {"3by3", "4x4junk", "0x4", "x4"}) {
+    map_.build.parameters["grid"] = grid;
+    EXPECT_THROW(FeatureOptionsOfMap(map_, "street.map"), InputError) << grid;
+  }
+  map_.build.parameters["grid"] = "4x4";
+  map_.build.parameters["root_sift"] = "yes";
+  EXPECT_THROW(FeatureOptionsOfMap(map_), InputError);
+  map_.build.parameters["root_sift"] = "true";
+  map_.build.parameters[kRegistrationRmsParameter] = "0.5m";
+  try {
+    const VisionLocalizer localizer(map_, VisionOptions(), "street.map");
+    ADD_FAILURE() << "a broken registration_rms was accepted";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("street.map"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("registration_rms"), std::string::npos);
+  }
+}
+
+// Three landmarks: a, a near-twin of a (repeated structure), and b.
+Map TwinMap() {
+  Map map;
+  map.cameras.push_back({1, TestCamera()});
+  cv::RNG rng(3);
+  std::vector<std::vector<uint8_t>> descriptors(3, std::vector<uint8_t>(128));
+  for (int c = 0; c < 128; ++c) {
+    descriptors[0][c] = static_cast<uint8_t>(rng.uniform(0, 200));
+    descriptors[1][c] = static_cast<uint8_t>(descriptors[0][c] + (c % 16 == 0 ? 4 : 0));
+    descriptors[2][c] = static_cast<uint8_t>(rng.uniform(0, 200));
+  }
+  for (uint64_t i = 0; i < 3; ++i) {
+    Landmark landmark;
+    landmark.landmark_id = i;
+    landmark.descriptor = descriptors[i];
+    map.landmarks.push_back(landmark);
+  }
+  return map;
+}
+
+// Landmark 0 is queried halfway to its twin (equally near both); the
+// others exactly.
+DescriptorMatrix Queries(const Map& map, const std::vector<size_t>& landmarks) {
+  DescriptorMatrix queries(static_cast<Eigen::Index>(landmarks.size()), 128);
+  for (size_t r = 0; r < landmarks.size(); ++r) {
+    for (int c = 0; c < 128; ++c) {
+      const int halfway = landmarks[r] == 0 && c % 16 == 0 ? 2 : 0;
+      queries(static_cast<Eigen::Index>(r), c) =
+          static_cast<uint8_t>(map.landmarks[landmarks[r]].descriptor[c] + halfway);
+    }
+  }
+  return queries;
+}
+
+TEST(LandmarkIndexTest, RatioTestSubsetAndOneFeaturePerLandmark) {
+  const Map map = TwinMap();
+  const LandmarkIndex index(map, LandmarkIndexOptions());
+  ASSERT_EQ(index.size(), 3u);
+  // a is ambiguous with its twin; b is not.
+  const std::vector<LandmarkMatch> all = index.Match(Queries(map, {0, 2}), 0.8, {});
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].feature, 1);
+  EXPECT_EQ(all[0].landmark, 2u);
+  // Without the twin among the allowed landmarks, a matches a.
+  const std::vector<LandmarkMatch> subset = index.Match(Queries(map, {0}), 0.8, {1, 0, 1});
+  ASSERT_EQ(subset.size(), 1u);
+  EXPECT_EQ(subset[0].landmark, 0u);
+  EXPECT_FLOAT_EQ(subset[0].distance, std::sqrt(32.0f));  // 8 dimensions 2 apart
+  // Two features on b: one match.
+  EXPECT_EQ(index.Match(Queries(map, {2, 2}), 0.8, {}).size(), 1u);
 }
 
 TEST(RetrievalTest, ProbabilitiesFavourTheNearestSignature) {
