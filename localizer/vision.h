@@ -51,9 +51,12 @@ namespace bimodal {
 
 struct VisionOptions {
   // Longest side the shot's features are detected at; 0 keeps full size.
-  // 1600 by measurement (issue 7's note): SIFT's time falls with the pixel
-  // count while the fountain error stays within 10 mm.
-  int max_image_size = 1600;
+  // 1024 by measurement on fountain-P11 (3072 x 2048 shots, steady state per
+  // shot): 800 px 0.20 s, 3.5/2.8 mm; 1024 px 0.31 s, 4.3/2.7 mm; 1600 px
+  // 0.59 s, 3.7/2.4 mm; full size 4.1 s, 3.6/2.3 mm. The map's error, not
+  // the shot's resolution, dominates from 800 px up; 1024 keeps a margin
+  // for small or distant detail (and is one of the paper's resolutions).
+  int max_image_size = 1024;
   RetrievalOptions retrieval;
   int max_places = 5;            // most voted key frames tried as places
   int covisible_neighbours = 2;  // key frames sharing most landmarks, added to a place

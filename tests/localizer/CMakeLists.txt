@@ -1,7 +1,7 @@
 bimodal_test(inputs_test LABEL unit SOURCES inputs_test.cc
   DEPS bimodal::localizer_lib nlohmann_json::nlohmann_json)
 bimodal_test(localizer_command_test LABEL unit SOURCES localizer_command_test.cc
-  DEPS bimodal::map nlohmann_json::nlohmann_json opencv_imgcodecs)
+  DEPS bimodal::map bimodal::synthetic nlohmann_json::nlohmann_json opencv_imgcodecs)
 add_dependencies(localizer_command_test localizer)
 bimodal_test(inputs_realdata_test LABEL realdata SOURCES inputs_realdata_test.cc
   DEPS bimodal::localizer_lib nlohmann_json::nlohmann_json)
@@ -11,4 +11,4 @@ bimodal_test(vision_sample_test LABEL pipeline SOURCES vision_sample_test.cc
   DEPS bimodal::map bimodal::tables nlohmann_json::nlohmann_json)
 add_dependencies(vision_sample_test simulate mapper localizer)
 bimodal_test(vision_test LABEL unit SOURCES vision_test.cc
-  DEPS bimodal::localizer_lib opencv_imgproc)
+  DEPS bimodal::localizer_lib bimodal::synthetic opencv_imgproc)

@@ -9,6 +9,7 @@
 #include "tests/helpers/run_command.h"
 #include "tests/helpers/temp_dir.h"
 #include "tests/helpers/test_data.h"
+#include "tools/sim/synthetic_scene.h"
 
 namespace bimodal {
 namespace {
@@ -44,15 +45,9 @@ TEST(LocalizerCommandTest, VisionRefusesBadInputsAndKeepsOutputs) {
   EXPECT_EQ(RunProjectCommand("localizer", "vision shot.jpg").exit_code, 2);  // no --map
   // A map of one camera and nothing else; a shot; a result that must survive.
   Map map;
-  Camera camera;
-  camera.width = 64;
-  camera.height = 48;
-  camera.fx = camera.fy = 50.0;
-  camera.cx = 31.5;
-  camera.cy = 23.5;
-  map.cameras.push_back({1, camera});
+  map.cameras.push_back({1, DefaultSyntheticCamera()});  // 640 x 480
   WriteMap(dir.File("empty.map"), map);
-  cv::Mat image(48, 64, CV_8UC3, cv::Scalar(40, 80, 120));
+  cv::Mat image(480, 640, CV_8UC3, cv::Scalar(40, 80, 120));
   ASSERT_TRUE(cv::imwrite(dir.File("shot.png"), image));
   testing::WriteTextFile(dir.File("result.json"), "previous\n");
   const std::string map_arg = " --map " + dir.File("empty.map");

@@ -16,21 +16,14 @@
 #include "shared/features/grid_sift.h"
 #include "shared/features/signature.h"
 #include "shared/util/error.h"
+#include "tools/sim/synthetic_scene.h"
 
 namespace bimodal {
 namespace {
 
 constexpr double kPlaneDepth = 5.0;  // metres, the plane z = 5 of the key frame
 
-Camera TestCamera() {
-  Camera camera;
-  camera.width = 640;
-  camera.height = 480;
-  camera.fx = camera.fy = 500.0;
-  camera.cx = 319.5;
-  camera.cy = 239.5;
-  return camera;
-}
+Camera TestCamera() { return DefaultSyntheticCamera(); }  // 640 x 480, f = 500 px
 
 // Smoothed noise with blobs and boxes: corners and blobs at every scale.
 cv::Mat Texture(uint64_t seed) {

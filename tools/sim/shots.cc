@@ -165,11 +165,18 @@ std::vector<TexturedQuad> PlaceOccluders(const City& city, const OccluderTexture
   double best_miss = 1e9;
   for (int attempt = 0; attempt < 20; ++attempt) {
     std::vector<TexturedQuad> quads;
-    const int people = static_cast<int>(random.UniformInt(1, 4));
+    // Up to 4 people 1.5 to 7 m away; more and nearer when heavy occlusion
+    // is asked for (a person covers the image above its centre only when
+    // nearer than about 2 m). The default minimum of 0.1 keeps 4, 1.5 and 7.
+    const double heavier = std::max(0.0, options.occluded_fraction_min - 0.1);
+    const int max_people = 4 + static_cast<int>(20.0 * heavier);
+    const double min_distance = std::max(0.8, 1.5 - 2.0 * heavier);
+    const double max_distance = std::max(3.0, 7.0 - 8.0 * heavier);
+    const int people = static_cast<int>(random.UniformInt(1, max_people));
     const int object = 1 << 24;  // ids of occluders, apart from the scene's
     for (int p = 0; p < people; ++p) {
       const double angle = view_heading + random.Uniform(-0.8, 0.8) * half_fov;
-      const double distance = random.Uniform(1.5, 7.0);
+      const double distance = random.Uniform(min_distance, max_distance);
       const Eigen::Vector2d base =
           centre.head<2>() + distance * Eigen::Vector2d(std::cos(angle), std::sin(angle));
       const Eigen::Vector2d facing = (centre.head<2>() - base).normalized();
