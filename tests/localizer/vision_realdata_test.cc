@@ -27,7 +27,7 @@ constexpr double kRadToDeg = 57.29577951308232;
 // A folder of links to the images of `folder` but those in `held_out`.
 std::string ImagesWithout(const testing::TempDir& dir, const std::string& folder,
                           const std::vector<std::string>& held_out) {
-  const std::string images = dir.File("images");
+  std::string images = dir.File("images");
   std::filesystem::create_directory(images);
   for (const auto& entry : std::filesystem::directory_iterator(testing::DataPath(folder))) {
     const std::string name = entry.path().filename().string();
@@ -130,7 +130,7 @@ TEST(VisionRealDataTest, TempleringEveryFifthFrameHeldOut) {
   for (int i = 5; i <= 47; i += 5) {
     char name[32];
     std::snprintf(name, sizeof(name), "templeR%04d.png", i);
-    held_out.push_back(name);
+    held_out.emplace_back(name);
   }
   const std::string images = ImagesWithout(dir, "vision/templering/images", held_out);
   // The ring is about 0.1 m across; 5 mm keeps gross errors out of the similarity.

@@ -76,7 +76,7 @@ TEST(VisionSampleTest, ShotsOfTheSampleScene) {
   const testing::TempDir dir;
   const std::string sample = dir.File("sample"), heavy = dir.File("heavy");
   const auto run = [](const std::string& command, const std::string& arguments) {
-    const testing::CommandResult result = testing::RunProjectCommand(command, arguments + " -q");
+    testing::CommandResult result = testing::RunProjectCommand(command, arguments + " -q");
     EXPECT_EQ(result.exit_code, 0) << command << " " << arguments << "\n" << result.err;
     return result;
   };
