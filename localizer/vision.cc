@@ -50,8 +50,6 @@ double Percentile(std::vector<double> values, double q) {
   return values[i];
 }
 
-double Seconds(const Timer& timer) { return timer.ElapsedSeconds(); }
-
 // log(exp(a) + exp(b)), with -inf as log(0).
 double LogAdd(double a, double b) {
   if (a < b) std::swap(a, b);
@@ -234,17 +232,17 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
   const Features features = ExtractGridSift(shot.image, features_);
   result.num_features = features.keypoints.size();
   result.shot_keypoints = features.keypoints;
-  result.timings.features = Seconds(stage);
+  result.timings.features = stage.ElapsedSeconds();
 
   stage.Restart();
   RetrievalOptions retrieval = options_.retrieval;
   retrieval.search_area = area;
   const int cells = features_.grid_rows * features_.grid_cols;
   result.retrieval = Retrieve(map_, ComputeSignature(features, cells, signature_), retrieval);
-  result.timings.retrieval = Seconds(stage);
+  result.timings.retrieval = stage.ElapsedSeconds();
   const auto finish = [&](std::string reason) {
     result.reason = std::move(reason);
-    result.timings.total = Seconds(total);
+    result.timings.total = total.ElapsedSeconds();
     return result;
   };
   if (result.retrieval.candidates.empty()) return finish(result.retrieval.reason);
@@ -303,12 +301,11 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
     place_log_mass.push_back(log_sum);
   }
   const size_t num_places = place_frames.size();
-  result.timings.matching = Seconds(stage);
+  result.timings.matching = stage.ElapsedSeconds();
 
   AbsolutePoseOptions pose = options_.pose;
   pose.ransac.max_error *= result.detection_scale;
   pose.refine_loss_scale_px *= result.detection_scale;
-  pose.min_num_inliers = std::max(pose.min_num_inliers, 4);
   const auto in_frames = [&](const std::vector<size_t>& frames) {
     std::vector<char> in(map_.landmarks.size(), 0);
     for (const size_t f : frames) {
@@ -383,9 +380,6 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
   });
   result.places = std::move(posed);
   for (VisualPlace& place : failed) result.places.push_back(std::move(place));
-  for (VisualPlace& place : result.places) {
-    place.retrieval_probability = std::exp(place.log_retrieval_mass);
-  }
 
   if (result.places.empty() || !result.places.front().pose.success) {
     std::string reason = std::to_string(result.num_matches) + " 2D-3D matches in " +
@@ -527,7 +521,7 @@ nlohmann::json VisionResultJson(const Map& map, const Shot& shot, const VisionRe
     nlohmann::json names = nlohmann::json::array();
     for (const size_t k : place.key_frames) names.push_back(map.key_frames[k].name);
     p["key_frames"] = names;
-    p["retrieval_probability"] = place.retrieval_probability;
+    p["retrieval_probability"] = place.retrieval_probability();
     p["matches"] = place.num_matches;
     if (place.pose.success) {
       p["inliers"] = place.pose.num_inliers;

@@ -29,6 +29,7 @@
 // The map is never changed.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -79,16 +80,16 @@ struct VisionOptions {
 
 struct VisualPlace {
   std::vector<size_t> key_frames;  // indices into Map::key_frames; the first most voted for
-  // Retrieval mass of its key frames (each key frame's counted in the first
-  // place holding it), and its log (the probabilities of far key frames
-  // underflow).
-  double retrieval_probability = 0.0;
+  // Log of the retrieval mass of its key frames (each key frame's counted in
+  // the first place holding it); kept in logs as far key frames' underflow.
   double log_retrieval_mass = -std::numeric_limits<double>::infinity();
   size_t num_matches = 0;                // 2D-3D matches to its landmarks
   AbsolutePoseResult pose;               // cam_from_world = cam_from_map
   std::vector<size_t> inlier_landmarks;  // indices into Map::landmarks
   double probability = 0.0;              // among the posed places (0 when not posed)
   bool inside_area = true;
+
+  double retrieval_probability() const { return std::exp(log_retrieval_mass); }
 };
 
 struct VisionTimings {
