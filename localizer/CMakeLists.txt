@@ -1,7 +1,9 @@
 # The localizer pipeline as a library and a thin command.
 bimodal_library(localizer_lib
   SOURCES inputs.cc shot.cc retrieval.cc landmark_index.cc vision.cc debug_image.cc
-  DEPS bimodal::map bimodal::tables bimodal::features bimodal::estimators bimodal::camera
+    radio_problem.cc radio_solve.cc radio_estimators.cc radio_least_squares.cc radio_circles.cc
+    radio_localize.cc radio_calibrate.cc
+  DEPS bimodal::map bimodal::tables bimodal::radio bimodal::features bimodal::estimators bimodal::camera
     opencv_core opencv_flann nlohmann_json::nlohmann_json
-  PRIVATE_DEPS opencv_imgcodecs opencv_imgproc)
+  PRIVATE_DEPS opencv_imgcodecs opencv_imgproc Ceres::ceres)
 bimodal_executable(localizer SOURCES main.cc DEPS bimodal::localizer_lib CLI11::CLI11)

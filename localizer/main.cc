@@ -1,7 +1,10 @@
 // localizer: places a phone from its measurement reports and/or a photo, in a
-// map. `inspect` validates inputs; `vision` places shots by their photo alone
-// (the radio and fusion pipelines arrive with their issues).
+// map. `inspect` validates inputs; `vision` places shots by their photo alone;
+// `radio` places reports by their signal strengths alone (fusion arrives with
+// its issue).
+#include <algorithm>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -9,10 +12,13 @@
 
 #include "localizer/debug_image.h"
 #include "localizer/inputs.h"
+#include "localizer/radio_calibrate.h"
+#include "localizer/radio_localize.h"
 #include "localizer/shot.h"
 #include "localizer/vision.h"
 #include "shared/map/map_file.h"
 #include "shared/tables/shots.h"
+#include "shared/tables/truth.h"
 #include "shared/util/cli.h"
 #include "shared/util/error.h"
 #include "shared/util/file.h"
@@ -143,6 +149,184 @@ int RunVision(const VisionCommand& c) {
   return static_cast<int>(kExitSuccess);
 }
 
+struct RadioCommand {
+  LocalizerInputOptions inputs;
+  std::string duplicate_cells = "first";
+  std::string model_path;
+  std::vector<std::string> methods = {"ml"};
+  std::string output;
+  RadioEstimatorOptions options;
+};
+
+// --duplicate-cells, shared by inspect and radio.
+void AddDuplicateCellsOption(CLI::App& command, std::string& value) {
+  command
+      .add_option("--duplicate-cells", value,
+                  "A cell listed twice in one report: 'first' keeps its first row (NMR logs "
+                  "repeat the serving cell as a neighbour), 'strongest' the stronger, 'reject' "
+                  "refuses the file")
+      ->check(CLI::IsMember({"first", "strongest", "reject"}))
+      ->capture_default_str();
+}
+
+DuplicateCells ParseDuplicateCells(const std::string& value) {
+  return value == "reject"      ? DuplicateCells::kReject
+         : value == "strongest" ? DuplicateCells::kKeepStrongest
+                                : DuplicateCells::kKeepFirst;
+}
+
+void AddRadioCommand(CLI::App& app, RadioCommand& c) {
+  CLI::App* radio = app.add_subcommand(
+      "radio",
+      "Place measurement reports by their signal strengths alone, with a propagation model "
+      "and a cells table: one JSON result per report (JSON Lines for a reports CSV). A report "
+      "that hears one or two known cells gets a coarse answer (status \"coarse\", the reason "
+      "and an honest radius); one with no known cell gets status \"failed\". Neither is an "
+      "error.");
+  radio->add_option("--cells", c.inputs.cells_path, "Cells CSV: cell_id, lat, lon [, height_m, ...]")
+      ->required();
+  radio->add_option("--reports", c.inputs.reports_path,
+                    "Measurement reports CSV: report_id, cell_id, rss_dbm [, time_s, track_id]");
+  radio->add_option("--request", c.inputs.request_path,
+                    "One geolocation-API JSON request (radioType, cellTowers)");
+  radio->add_option("--model", c.model_path,
+                    "Radio model file (JSON: model, parameters, shadowing_correlation, cells); "
+                    "default: log-distance, P0 15 dBm at 1 m, n 3.5, sigma 6 dB, rho 0");
+  radio
+      ->add_option("--methods", c.methods,
+                   "Estimators, the first one's fix at the top level, all under \"estimates\": "
+                   "ml (maximum likelihood), wnls (weighted least squares on ranges), circles "
+                   "(the paper's Apollonius circles), strongest (strongest cell), centroid "
+                   "(RSS-weighted centroid), or all")
+      ->delimiter(',')
+      ->capture_default_str();
+  radio
+      ->add_option("--circles", c.options.max_circles,
+                   "Pairs of cells (circles) used by 'circles', strongest first; 0: all")
+      ->capture_default_str();
+  radio
+      ->add_option("--coverage", c.options.coverage,
+                   "Share of reports whose error the accuracy radius should bound")
+      ->capture_default_str();
+  radio
+      ->add_option("--max-range", c.options.max_range_m,
+                   "Farthest a phone can be from a cell it hears (m): bounds the search area")
+      ->capture_default_str();
+  AddDuplicateCellsOption(*radio, c.duplicate_cells);
+  radio->add_option("-o,--output", c.output, "Result file (written atomically); default stdout");
+}
+
+std::vector<RadioMethod> ParseMethods(const std::vector<std::string>& names) {
+  std::vector<RadioMethod> methods;
+  for (const std::string& name : names) {
+    if (name == "all") {
+      for (RadioMethod method :
+           {RadioMethod::kMaximumLikelihood, RadioMethod::kLeastSquares, RadioMethod::kCircles,
+            RadioMethod::kStrongestCell, RadioMethod::kCentroid}) {
+        if (std::find(methods.begin(), methods.end(), method) == methods.end()) {
+          methods.push_back(method);
+        }
+      }
+      continue;
+    }
+    const std::optional<RadioMethod> method = ParseRadioMethod(name);
+    if (!method) {
+      throw UsageError("radio: unknown method '" + name +
+                       "' (ml, wnls, circles, strongest, centroid, all)");
+    }
+    if (std::find(methods.begin(), methods.end(), *method) == methods.end()) {
+      methods.push_back(*method);
+    }
+  }
+  if (methods.empty()) throw UsageError("radio: --methods names no method");
+  return methods;
+}
+
+int RunRadio(RadioCommand& c) {
+  if (c.inputs.reports_path.empty() == c.inputs.request_path.empty()) {
+    throw UsageError("radio: give one of --reports CSV or --request JSON, not both");
+  }
+  const std::vector<RadioMethod> methods = ParseMethods(c.methods);
+  c.options.Check();
+  if (!c.output.empty()) CheckOutputFolder(c.output);
+  c.inputs.reports.duplicate_cells = ParseDuplicateCells(c.duplicate_cells);
+  const LocalizerInputs inputs = LoadLocalizerInputs(c.inputs);
+  RadioModelSpec spec;
+  if (c.model_path.empty()) {
+    LogInfo() << "radio: no --model; the default log-distance model";
+  } else {
+    spec = ReadRadioModelFile(c.model_path);
+  }
+  const RadioSetup setup(inputs.cells, spec, c.inputs.cells_path);
+  std::vector<std::unique_ptr<RadioEstimator>> estimators;
+  for (RadioMethod method : methods) estimators.push_back(MakeRadioEstimator(method, c.options));
+  std::ostringstream out;
+  Progress progress("reports placed", inputs.reports.size());
+  size_t placed = 0;
+  for (const Report& report : inputs.reports) {
+    const RadioObservation observation = setup.Observe(report);
+    std::vector<RadioFix> fixes;
+    for (const auto& estimator : estimators) {
+      fixes.push_back(estimator->Estimate(observation, setup.context()));
+    }
+    if (fixes.front().status != RadioStatus::kFailed) ++placed;
+    const nlohmann::ordered_json json =
+        RadioResultJson(report, observation, fixes, setup.frame());
+    out << (c.inputs.request_path.empty() ? json.dump() : json.dump(2)) << "\n";
+    progress.Advance();
+  }
+  if (c.output.empty()) {
+    std::cout << out.str();
+  } else {
+    WriteFileAtomically(c.output, out.str());
+  }
+  LogInfo() << placed << " of " << inputs.reports.size() << " reports placed by "
+            << RadioMethodName(methods.front());
+  return static_cast<int>(kExitSuccess);
+}
+
+struct CalibrateCommand {
+  LocalizerInputOptions inputs;
+  std::string duplicate_cells = "first";
+  std::string truth_path;
+  std::string output;
+};
+
+void AddCalibrateCommand(CLI::App& app, CalibrateCommand& c) {
+  CLI::App* calibrate = app.add_subcommand(
+      "calibrate",
+      "Fit a radio model file from reports with truth (drive tests): one log-distance model "
+      "for all cells by least squares of power against log distance, pooled, and the "
+      "correlation of shadowing between cells of a report. Crude on purpose: no censoring, "
+      "saturation or per-cell terms.");
+  calibrate->add_option("--cells", c.inputs.cells_path, "Cells CSV")->required();
+  calibrate->add_option("--reports", c.inputs.reports_path, "Measurement reports CSV")
+      ->required();
+  calibrate->add_option("--truth", c.truth_path, "Truth CSV: report_id, lat, lon")->required();
+  AddDuplicateCellsOption(*calibrate, c.duplicate_cells);
+  calibrate->add_option("-o,--output", c.output, "Radio model file (JSON, written atomically)")
+      ->required();
+}
+
+int RunCalibrate(CalibrateCommand& c) {
+  CheckOutputFolder(c.output);
+  c.inputs.reports.duplicate_cells = ParseDuplicateCells(c.duplicate_cells);
+  const LocalizerInputs inputs = LoadLocalizerInputs(c.inputs);
+  const std::vector<TruthRecord> truth = ReadTruthFile(c.truth_path);
+  const RadioSetup setup(inputs.cells, RadioModelSpec(), c.inputs.cells_path);
+  PooledFitStats stats;
+  const RadioModelSpec spec =
+      FitLogDistancePooled(setup, inputs.reports, truth, c.inputs.reports_path, &stats);
+  WriteFileAtomically(c.output, RadioModelJson(spec));
+  LogInfo() << "fitted " << stats.links << " links of " << stats.reports
+            << " reports: P0 " << spec.log_distance.ref_power_dbm << " dBm at 1 m, n "
+            << spec.log_distance.path_loss_exponent << ", sigma "
+            << spec.log_distance.shadowing_sigma_db << " dB, rho " << spec.shadowing_correlation
+            << " (" << stats.reports_without_truth << " reports without truth, "
+            << stats.unknown_cells << " measurements of unknown cells)";
+  return static_cast<int>(kExitSuccess);
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{
       "localizer: finds where a phone user stands from the signal strengths the phone "
@@ -164,25 +348,22 @@ int Main(int argc, char** argv) {
   inspect->add_option("--request", options.request_path,
                       "One geolocation-API JSON request (radioType, cellTowers)");
   inspect->add_option("--shots", options.shots_path, "Shots CSV: image [, report_id, ...]");
-  inspect
-      ->add_option("--duplicate-cells", duplicate_cells,
-                   "A cell listed twice in one report: 'first' keeps its first row (NMR logs "
-                   "repeat the serving cell as a neighbour), 'strongest' the stronger, 'reject' "
-                   "refuses the file")
-      ->check(CLI::IsMember({"first", "strongest", "reject"}))
-      ->capture_default_str();
+  AddDuplicateCellsOption(*inspect, duplicate_cells);
 
   VisionCommand vision;
   AddVisionCommand(app, vision);
+  RadioCommand radio;
+  AddRadioCommand(app, radio);
+  CalibrateCommand calibrate;
+  AddCalibrateCommand(app, calibrate);
 
   if (const auto done = ParseCommandLine(app, argc, argv)) return *done;
   return RunCommand("localizer", [&]() {
     flags.Apply();
     if (app.got_subcommand("vision")) return RunVision(vision);
-    options.reports.duplicate_cells = duplicate_cells == "reject" ? DuplicateCells::kReject
-                                      : duplicate_cells == "strongest"
-                                          ? DuplicateCells::kKeepStrongest
-                                          : DuplicateCells::kKeepFirst;
+    if (app.got_subcommand("radio")) return RunRadio(radio);
+    if (app.got_subcommand("calibrate")) return RunCalibrate(calibrate);
+    options.reports.duplicate_cells = ParseDuplicateCells(duplicate_cells);
     if (options.map_path.empty() && options.cells_path.empty() && options.reports_path.empty() &&
         options.request_path.empty() && options.shots_path.empty()) {
       throw UsageError(

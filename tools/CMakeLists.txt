@@ -22,6 +22,13 @@ bimodal_library(simulator
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio PkgConfig::EXIV2)
 bimodal_executable(simulate SOURCES simulate.cc DEPS bimodal::simulator CLI11::CLI11)
 bimodal_executable(make-sample SOURCES make_sample.cc DEPS bimodal::sim CLI11::CLI11)
+# Evaluation (issues 8-11): results against ground truth.
+bimodal_library(eval
+  SOURCES eval/metrics.cc
+  DEPS bimodal::tables bimodal::geodesy
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+bimodal_executable(evaluate SOURCES evaluate.cc
+  DEPS bimodal::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # Benchmarks (Google Benchmark): kernels against baselines run side by side.
 if(BIMODAL_BUILD_BENCHMARKS)

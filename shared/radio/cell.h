@@ -31,6 +31,12 @@ struct RadioCell {
   // 1-sigma of the log-normal shadowing on this cell's links. The cells table
   // has no such column; calibration files (a later issue) set it per cell.
   std::optional<double> shadowing_sigma_db;
+  // For the models that derive power from a link budget (COST-231 Hata, 3GPP
+  // TR 38.901): the cell's EIRP in dBm and its carrier frequency in MHz. The
+  // cells table has neither; a radio model file sets them per cell. Absent:
+  // the model's defaults.
+  std::optional<double> eirp_dbm;
+  std::optional<double> frequency_mhz;
   // Sector antenna: boresight clockwise from north in [0, 360), and its
   // half-power beamwidth in (0, 360]. Absent: omnidirectional.
   std::optional<double> azimuth_deg;

@@ -7,6 +7,29 @@
 
 namespace bimodal {
 
+double InvertMeanRss(const PropagationModel& model, const RadioCell& cell, double rss_dbm,
+                     double receiver_height_m, double max_distance_m) {
+  const auto mean_at = [&](double horizontal_m) {
+    return model.MeanRssDbm(cell, cell.position_in_enu + Eigen::Vector2d(horizontal_m, 0.0),
+                            receiver_height_m);
+  };
+  if (!(rss_dbm < mean_at(0.0))) return 0.0;
+  if (!(rss_dbm > mean_at(max_distance_m))) return max_distance_m;
+  // Bisection on log(1 + d): the mean may be flat near the mast (clamps),
+  // and log spacing resolves both 1 m and 100 km ranges in ~60 steps.
+  double low = 0.0;
+  double high = std::log1p(max_distance_m);
+  for (int i = 0; i < 200 && high - low > 1e-9 * high; ++i) {
+    const double middle = 0.5 * (low + high);
+    if (mean_at(std::expm1(middle)) > rss_dbm) {
+      low = middle;
+    } else {
+      high = middle;
+    }
+  }
+  return std::expm1(0.5 * (low + high));
+}
+
 void LogDistanceOptions::Check() const {
   CheckOption(std::isfinite(ref_power_dbm), "LogDistanceOptions.ref_power_dbm must be finite");
   CheckOption(std::isfinite(path_loss_exponent) && path_loss_exponent > 0.0,

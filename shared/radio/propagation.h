@@ -21,7 +21,7 @@ namespace bimodal {
 inline constexpr double kDefaultReceiverHeightM = 1.5;
 
 // The interface every model implements (log-distance here; COST-231 Hata and
-// 3GPP TR 38.901 are to follow), so that the filter and the simulator never
+// 3GPP TR 38.901 in empirical_models.h), so that the filter and the simulator never
 // depend on which one is configured. Implementations are immutable and
 // thread-safe.
 class PropagationModel {
@@ -47,6 +47,15 @@ class PropagationModel {
   virtual double HorizontalDistanceM(const RadioCell& cell, double rss_dbm,
                                      double receiver_height_m) const = 0;
 };
+
+// The horizontal distance at which `model`'s mean power from `cell` equals
+// `rss_dbm`, for models whose mean falls monotonically with distance: by
+// bisection on log distance, to 1e-9 relative, between the foot of the mast
+// (0 returned when `rss_dbm` is at or above the mean there) and
+// `max_distance_m` (returned when `rss_dbm` is at or below the mean there).
+// Models without a closed-form inverse implement HorizontalDistanceM with it.
+double InvertMeanRss(const PropagationModel& model, const RadioCell& cell, double rss_dbm,
+                     double receiver_height_m, double max_distance_m = 1.0e6);
 
 struct LogDistanceOptions {
   // Defaults for cells whose table row lacks the value. P0 = 15 dBm at 1 m

@@ -12,3 +12,8 @@ bimodal_test(vision_sample_test LABEL pipeline SOURCES vision_sample_test.cc
 add_dependencies(vision_sample_test simulate mapper localizer)
 bimodal_test(vision_test LABEL unit SOURCES vision_test.cc
   DEPS bimodal::localizer_lib bimodal::synthetic opencv_imgproc)
+bimodal_test(radio_estimators_test LABEL unit SOURCES radio_estimators_test.cc
+  DEPS bimodal::localizer_lib)
+bimodal_test(radio_command_test LABEL unit SOURCES radio_command_test.cc
+  DEPS bimodal::util bimodal::geodesy nlohmann_json::nlohmann_json)
+add_dependencies(radio_command_test localizer evaluate)

@@ -1,0 +1,173 @@
+// The paper's method (3.2, eq. 6). Each pair of cells (i, j) gives
+// log10 k = log10 d_i - log10 d_j from the median ranges of their powers (for
+// the log-distance model exactly (A_i - A_j) / (10 n), A = P0 - rss), with
+// the variance of eq. 6; its Apollonius circle is the zero set of
+//   f(x) = log10(|x - c_i|_3D / |x - c_j|_3D) - log10 k,
+// so f / sd(f) is the circle's distance from x to first order, in units of
+// its own uncertainty: the weighted least-squares point of all circles
+// minimises their sum of squares.
+//
+// The paper weights each circle by its own variance and ignores that circles
+// sharing a cell are correlated (with all m (m - 1) / 2 pairs, m - 1
+// independent differences are counted m / 2 times each). The point is the
+// paper's; its covariance is the sandwich (J^T W J)^-1 J^T W C W J
+// (J^T W J)^-1 with C the true covariance of the pair residuals, so the
+// radius is honest anyway.
+//
+// Ratios alone have two weaknesses the other estimators do not: far from all
+// cells every ratio tends to 1, so the cost flattens out there; and when the
+// masts stand on one circle, inversion in that circle keeps every distance
+// ratio, so a mirrored point fits as well (broken only weakly by the antenna
+// heights). A solution outside the search area is returned as coarse.
+#include "localizer/radio_circles.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "localizer/radio_solve.h"
+
+namespace bimodal {
+namespace {
+
+struct CirclePair {
+  int i = 0;
+  int j = 0;
+};
+
+// All pairs, strongest first: by the weaker cell of the pair, then the
+// stronger (links are sorted strongest first, so by index).
+std::vector<CirclePair> ChoosePairs(int m, int max_circles) {
+  std::vector<CirclePair> pairs;
+  for (int j = 1; j < m; ++j) {
+    for (int i = 0; i < j; ++i) pairs.push_back({i, j});
+  }
+  if (max_circles > 0 && static_cast<int>(pairs.size()) > max_circles) pairs.resize(max_circles);
+  return pairs;
+}
+
+class CirclesEstimator final : public RadioEstimator {
+ public:
+  explicit CirclesEstimator(const RadioEstimatorOptions& options) : options_(options) {}
+  RadioMethod method() const override { return RadioMethod::kCircles; }
+
+
+ protected:
+  RadioFix EstimateFromCells(const RadioObservation& observation,
+                             const RadioContext& context) const override {
+    if (const std::string why = WhyCoarse(observation, options_); !why.empty()) {
+      return CoarseFix(observation, context, options_, why);
+    }
+    const RssLikelihood likelihood(observation, context);
+    const int m = likelihood.size();
+    const std::vector<CirclePair> pairs = ChoosePairs(m, options_.max_circles);
+    const int count = static_cast<int>(pairs.size());
+    if (count < 2) {
+      return CoarseFix(observation, context, options_,
+                       "one circle (--circles 1) is a whole circle, not a point");
+    }
+    Eigen::VectorXd log_range(m);
+    Eigen::VectorXd per_db(m);  // d log10(range) / d rss
+    for (int i = 0; i < m; ++i) {
+      const RadioLink& link = observation.links[i];
+      const double range_m = MedianRangeM(context, *link.cell, link.rss_dbm);
+      log_range(i) = std::log10(range_m);
+      per_db(i) = -1.0 / (10.0 * LocalExponent(context, *link.cell, range_m));
+    }
+    const Eigen::MatrixXd log_range_covariance =
+        per_db.asDiagonal() * likelihood.covariance() * per_db.asDiagonal();
+    Eigen::MatrixXd difference = Eigen::MatrixXd::Zero(count, m);  // B: f noise = B e
+    Eigen::VectorXd log_ratio(count);
+    Eigen::VectorXd weight_sqrt(count);
+    for (int p = 0; p < count; ++p) {
+      const auto [i, j] = pairs[p];
+      difference(p, i) = 1.0;
+      difference(p, j) = -1.0;
+      log_ratio(p) = log_range(i) - log_range(j);
+      // Eq. 6 with each cell's own sigma and local exponent.
+      const double variance =
+          LogRatioVariance(std::sqrt(likelihood.covariance()(i, i)),
+                           std::sqrt(likelihood.covariance()(j, j)), -1.0 / (10.0 * per_db(i)),
+                           -1.0 / (10.0 * per_db(j)), context.shadowing_correlation);
+      weight_sqrt(p) = 1.0 / std::sqrt(variance);
+    }
+    const auto residuals = [&](const Eigen::Vector2d& x) {
+      Eigen::VectorXd r(count);
+      for (int p = 0; p < count; ++p) {
+        const auto [i, j] = pairs[p];
+        r(p) = weight_sqrt(p) *
+               (std::log10(LinkDistanceM(context, *observation.links[i].cell, x) /
+                           LinkDistanceM(context, *observation.links[j].cell, x)) -
+                log_ratio(p));
+      }
+      return r;
+    };
+    const EnuBox box =
+        SearchBox(observation, context, options_.search_sigmas, options_.max_range_m);
+    const Eigen::Vector2d start = BestGridNode(
+        [&](const Eigen::Vector2d& x) { return residuals(x).squaredNorm(); }, box,
+        options_.start_grid_nodes);
+    const LeastSquaresResult solved = SolveLeastSquares2d(residuals, count, start);
+    if (!InBox(box, solved.position)) {
+      return CoarseFix(observation, context, options_,
+                       "the least-squares point of the circles lies outside the search area");
+    }
+    const std::optional<Eigen::Matrix2d> bread = InverseInformation(solved.jacobian);
+    if (!bread || !solved.position.allFinite()) {
+      return CoarseFix(observation, context, options_,
+                       "the circles leave a direction of the position unobservable");
+    }
+    const Eigen::MatrixXd whitened_difference = weight_sqrt.asDiagonal() * difference;
+    const Eigen::MatrixXd meat = solved.jacobian.transpose() * whitened_difference *
+                                 log_range_covariance * whitened_difference.transpose() *
+                                 solved.jacobian;
+    RadioFix fix;
+    fix.status = RadioStatus::kOk;
+    fix.position_in_enu = solved.position;
+    fix.covariance = *bread * meat * *bread;
+    fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose()).eval();
+    fix.radius_m = CircularRadius(fix.covariance, options_.coverage);
+    fix.cells_used = m;
+    fix.circles = count;
+    fix.iterations = solved.iterations;
+    return fix;
+  }
+
+ private:
+  RadioEstimatorOptions options_;
+};
+
+}  // namespace
+
+ApolloniusCircle MakeApolloniusCircle(const Eigen::Vector2d& mast_i, double height_i_m,
+                                      const Eigen::Vector2d& mast_j, double height_j_m,
+                                      double k) {
+  ApolloniusCircle circle;
+  const double k2 = k * k;
+  if (std::abs(k2 - 1.0) < 1e-12) {
+    circle.is_line = true;
+    circle.center = 0.5 * (mast_i + mast_j);
+    return circle;
+  }
+  circle.center = (k2 * mast_j - mast_i) / (k2 - 1.0);
+  const double distance_m = (mast_i - mast_j).norm();
+  const double radius_squared = std::pow(k * distance_m / (k2 - 1.0), 2) +
+                                (height_i_m * height_i_m - k2 * height_j_m * height_j_m) /
+                                    (k2 - 1.0);
+  circle.empty = radius_squared < 0.0;
+  circle.radius_m = std::sqrt(std::max(radius_squared, 0.0));
+  return circle;
+}
+
+double LogRatioVariance(double sigma_i_db, double sigma_j_db, double n_i, double n_j,
+                        double rho) {
+  const double a = sigma_i_db / (10.0 * n_i);
+  const double b = sigma_j_db / (10.0 * n_j);
+  return a * a + b * b - 2.0 * rho * a * b;
+}
+
+std::unique_ptr<RadioEstimator> MakeCirclesEstimator(const RadioEstimatorOptions& options) {
+  return std::make_unique<CirclesEstimator>(options);
+}
+
+}  // namespace bimodal

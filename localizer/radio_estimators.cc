@@ -1,0 +1,274 @@
+#include "localizer/radio_estimators.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include "localizer/radio_solve.h"
+#include "shared/util/error.h"
+
+namespace bimodal {
+
+namespace {
+
+struct MethodName {
+  RadioMethod method;
+  std::string_view name;
+};
+constexpr MethodName kMethodNames[] = {
+    {RadioMethod::kMaximumLikelihood, "ml"}, {RadioMethod::kLeastSquares, "wnls"},
+    {RadioMethod::kCircles, "circles"},      {RadioMethod::kStrongestCell, "strongest"},
+    {RadioMethod::kCentroid, "centroid"},
+};
+
+// The standard normal quantile, by bisection on erfc (baselines only).
+double NormalQuantile(double probability) {
+  double low = -10.0;
+  double high = 10.0;
+  for (int i = 0; i < 100; ++i) {
+    const double middle = 0.5 * (low + high);
+    (0.5 * std::erfc(-middle / std::sqrt(2.0)) < probability ? low : high) = middle;
+  }
+  return 0.5 * (low + high);
+}
+
+// The horizontal range from the mast of `link` within which the phone is
+// with `coverage`: where the mean power is rss - z sigma, z the one-sided
+// quantile (the shadowing would have to be stronger than z sigma beyond it).
+double RangeBound(const RadioContext& context, const RadioLink& link, double coverage,
+                  double max_range_m) {
+  const double weakest_dbm =
+      link.rss_dbm - NormalQuantile(coverage) * LinkSigmaDb(context, *link.cell);
+  return std::min(
+      context.model->HorizontalDistanceM(*link.cell, weakest_dbm, context.receiver_height_m),
+      max_range_m);
+}
+
+// An isotropic fix whose CircularRadius is `radius_m`.
+RadioFix IsotropicFix(const Eigen::Vector2d& position, double radius_m, double coverage) {
+  RadioFix fix;
+  fix.status = RadioStatus::kOk;
+  fix.position_in_enu = position;
+  fix.radius_m = radius_m;
+  const double variance = radius_m * radius_m / (-2.0 * std::log1p(-coverage));
+  fix.covariance = Eigen::Matrix2d::Identity() * variance;
+  return fix;
+}
+
+class StrongestCellEstimator final : public RadioEstimator {
+ public:
+  explicit StrongestCellEstimator(const RadioEstimatorOptions& options) : options_(options) {}
+  RadioMethod method() const override { return RadioMethod::kStrongestCell; }
+
+
+ protected:
+  RadioFix EstimateFromCells(const RadioObservation& observation,
+                             const RadioContext& context) const override {
+    const RadioLink& strongest = observation.links.front();
+    RadioFix fix = IsotropicFix(
+        strongest.cell->position_in_enu,
+        RangeBound(context, strongest, options_.coverage, options_.max_range_m),
+        options_.coverage);
+    fix.cells_used = 1;
+    return fix;
+  }
+
+ private:
+  RadioEstimatorOptions options_;
+};
+
+// Weights by received power in milliwatts, so that the centroid leans to the
+// strong (near) cells; the radius is the smallest circle about the centroid
+// that contains one heard cell's range bound (each holds the phone with the
+// coverage, so this one does too).
+class CentroidEstimator final : public RadioEstimator {
+ public:
+  explicit CentroidEstimator(const RadioEstimatorOptions& options) : options_(options) {}
+  RadioMethod method() const override { return RadioMethod::kCentroid; }
+
+
+ protected:
+  RadioFix EstimateFromCells(const RadioObservation& observation,
+                             const RadioContext& context) const override {
+    const double strongest_dbm = observation.links.front().rss_dbm;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    double total = 0.0;
+    for (const RadioLink& link : observation.links) {
+      // Relative to the strongest, so that the weights neither under- nor overflow.
+      const double weight = std::pow(10.0, (link.rss_dbm - strongest_dbm) / 10.0);
+      sum += weight * link.cell->position_in_enu;
+      total += weight;
+    }
+    const Eigen::Vector2d centroid = sum / total;
+    double radius_m = std::numeric_limits<double>::infinity();
+    for (const RadioLink& link : observation.links) {
+      radius_m = std::min(radius_m, (link.cell->position_in_enu - centroid).norm() +
+                                        RangeBound(context, link, options_.coverage,
+                                                   options_.max_range_m));
+    }
+    RadioFix fix = IsotropicFix(centroid, radius_m, options_.coverage);
+    fix.cells_used = static_cast<int>(observation.links.size());
+    return fix;
+  }
+
+ private:
+  RadioEstimatorOptions options_;
+};
+
+class MaximumLikelihoodEstimator final : public RadioEstimator {
+ public:
+  explicit MaximumLikelihoodEstimator(const RadioEstimatorOptions& options) : options_(options) {}
+  RadioMethod method() const override { return RadioMethod::kMaximumLikelihood; }
+
+
+ protected:
+  RadioFix EstimateFromCells(const RadioObservation& observation,
+                             const RadioContext& context) const override {
+    if (const std::string why = WhyCoarse(observation, options_); !why.empty()) {
+      return CoarseFix(observation, context, options_, why);
+    }
+    const RssLikelihood likelihood(observation, context);
+    const GridPosterior posterior = ComputeGridPosterior(
+        likelihood, SearchBox(observation, context, options_.search_sigmas, options_.max_range_m),
+        options_);
+    // Refine the heaviest node; keep the refinement if it went uphill in
+    // likelihood and stayed local (within two grid steps: where a model
+    // hardly falls with distance, the likelihood of a weak cell can keep
+    // rising out of the search area, which is the prior).
+    Eigen::Vector2d estimate = posterior.mode;
+    const LeastSquaresResult refined = SolveLeastSquares2d(
+        [&](const Eigen::Vector2d& x) { return likelihood.WhitenedResiduals(x); },
+        likelihood.size(), posterior.mode);
+    if (refined.position.allFinite() &&
+        (refined.position - posterior.mode).lpNorm<Eigen::Infinity>() <=
+            2.0 * posterior.step_m &&
+        likelihood.LogLikelihood(refined.position) >= likelihood.LogLikelihood(estimate)) {
+      estimate = refined.position;
+    }
+    RadioFix fix = FixFromPosterior(posterior, estimate, options_.coverage);
+    fix.status = RadioStatus::kOk;
+    fix.cells_used = likelihood.size();
+    return fix;
+  }
+
+ private:
+  RadioEstimatorOptions options_;
+};
+
+}  // namespace
+
+std::string_view RadioStatusName(RadioStatus status) {
+  switch (status) {
+    case RadioStatus::kOk:
+      return "ok";
+    case RadioStatus::kCoarse:
+      return "coarse";
+    case RadioStatus::kFailed:
+      return "failed";
+  }
+  return "failed";
+}
+
+std::string_view RadioMethodName(RadioMethod method) {
+  for (const MethodName& entry : kMethodNames) {
+    if (entry.method == method) return entry.name;
+  }
+  return "unknown";
+}
+
+std::optional<RadioMethod> ParseRadioMethod(std::string_view name) {
+  for (const MethodName& entry : kMethodNames) {
+    if (entry.name == name) return entry.method;
+  }
+  return std::nullopt;
+}
+
+RadioFix RadioEstimator::Estimate(const RadioObservation& observation,
+                                  const RadioContext& context) const {
+  RadioFix fix;
+  if (observation.links.empty()) {
+    fix.status = RadioStatus::kFailed;
+    fix.reason = observation.cells_heard == 0
+                     ? "the report hears no cell"
+                     : "none of the " + std::to_string(observation.cells_heard) +
+                           " cells heard is in the cells table";
+  } else {
+    fix = EstimateFromCells(observation, context);
+  }
+  fix.method = method();
+  return fix;
+}
+
+double CircularRadius(const Eigen::Matrix2d& covariance, double probability) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(covariance);
+  const double largest = std::max(eigen.eigenvalues()(1), 0.0);
+  if (!(largest > 0.0) || !std::isfinite(largest)) return std::sqrt(largest);
+  const double smallest = std::max(eigen.eigenvalues()(0), 0.0);
+  // In the eigenbasis e = (sqrt(l1) z1, sqrt(l2) z2), z standard normal:
+  // P(|e| <= r) = integral over |z1| <= r / sqrt(l1) of phi(z1) P(|z2| <=
+  // sqrt(r^2 - l1 z1^2) / sqrt(l2)) dz1. With z1 = r sin(t) / sqrt(l1) the
+  // integrand is smooth in t (the inner bound becomes r cos(t) / sqrt(l2)),
+  // so a midpoint rule in t converges fast, also as l2 -> 0 (a line: the
+  // inner probability is 1, and the radius tends to 1.96 sigma at 95%).
+  constexpr int kSteps = 200;
+  const double sqrt_largest = std::sqrt(largest);
+  const double sqrt_smallest = std::sqrt(smallest);
+  const auto mass = [&](double radius) {
+    double sum = 0.0;
+    for (int i = 0; i < kSteps; ++i) {
+      const double t = M_PI * ((i + 0.5) / kSteps - 0.5);
+      const double z1 = radius * std::sin(t) / sqrt_largest;
+      const double inner_bound = radius * std::cos(t);
+      const double inner = sqrt_smallest == 0.0
+                               ? 1.0
+                               : std::erf(inner_bound / (sqrt_smallest * std::sqrt(2.0)));
+      sum += std::exp(-0.5 * z1 * z1) * inner * std::cos(t);
+    }
+    return sum * (M_PI / kSteps) * radius / sqrt_largest / std::sqrt(2.0 * M_PI);
+  };
+  // Between the line's radius (1D quantile, below) and the isotropic radius
+  // of the larger eigenvalue (above).
+  double low = 0.0;
+  double high = sqrt_largest * std::sqrt(-2.0 * std::log1p(-probability));
+  for (int i = 0; i < 60; ++i) {
+    const double middle = 0.5 * (low + high);
+    (mass(middle) < probability ? low : high) = middle;
+  }
+  return 0.5 * (low + high);
+}
+
+void RadioEstimatorOptions::Check() const {
+  CheckOption(coverage > 0.0 && coverage < 1.0, "radio coverage must be in (0, 1)");
+  CheckOption(max_circles >= 0, "radio max_circles must be >= 0");
+  CheckOption(std::isfinite(search_sigmas) && search_sigmas > 0.0,
+              "radio search_sigmas must be > 0");
+  CheckOption(std::isfinite(max_range_m) && max_range_m > 0.0, "radio max_range_m must be > 0");
+  CheckOption(grid_nodes >= 3 && grid_nodes <= 1001, "radio grid_nodes must be in [3, 1001]");
+  CheckOption(max_grid_passes >= 1, "radio max_grid_passes must be >= 1");
+  CheckOption(start_grid_nodes >= 2 && start_grid_nodes <= 1001,
+              "radio start_grid_nodes must be in [2, 1001]");
+  CheckOption(std::isfinite(min_cell_spread_m) && min_cell_spread_m >= 0.0,
+              "radio min_cell_spread_m must be >= 0");
+}
+
+std::unique_ptr<RadioEstimator> MakeRadioEstimator(RadioMethod method,
+                                                   const RadioEstimatorOptions& options) {
+  options.Check();
+  switch (method) {
+    case RadioMethod::kMaximumLikelihood:
+      return std::make_unique<MaximumLikelihoodEstimator>(options);
+    case RadioMethod::kLeastSquares:
+      return MakeLeastSquaresEstimator(options);
+    case RadioMethod::kCircles:
+      return MakeCirclesEstimator(options);
+    case RadioMethod::kStrongestCell:
+      return std::make_unique<StrongestCellEstimator>(options);
+    case RadioMethod::kCentroid:
+      return std::make_unique<CentroidEstimator>(options);
+  }
+  throw ConfigError("unknown radio method");
+}
+
+}  // namespace bimodal

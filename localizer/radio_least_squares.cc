@@ -1,0 +1,102 @@
+// Weighted non-linear least squares on ranges: each power gives the median
+// range d_i at which the model's mean equals it; the position minimises
+// r^T Sigma_d^-1 r, r_i = |x - c_i|_3D - d_i. To first order the range error
+// is d ln(10) e_i / (10 n_i) for a shadowing error e_i (dB) at the true
+// distance d, so Sigma_d = D Sigma D with D = diag(d ln 10 / (10 n_i)) and
+// Sigma the powers' covariance (correlated by rho): generalised least
+// squares. The weights take D at the measured ranges (weights at the
+// estimate let the cost flatten far from all cells, and the solver escape
+// there); the covariance is the sandwich with D at the estimate, since
+// weights from the measured ranges trust the ranges that shadowing made
+// short, and (J^T W J)^-1 alone under-covers (measured: 88% instead of 95%
+// at the test point).
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+#include "localizer/radio_solve.h"
+
+namespace bimodal {
+namespace {
+
+class LeastSquaresEstimator final : public RadioEstimator {
+ public:
+  explicit LeastSquaresEstimator(const RadioEstimatorOptions& options) : options_(options) {}
+  RadioMethod method() const override { return RadioMethod::kLeastSquares; }
+
+
+ protected:
+  RadioFix EstimateFromCells(const RadioObservation& observation,
+                             const RadioContext& context) const override {
+    if (const std::string why = WhyCoarse(observation, options_); !why.empty()) {
+      return CoarseFix(observation, context, options_, why);
+    }
+    const RssLikelihood likelihood(observation, context);
+    const int m = likelihood.size();
+    Eigen::VectorXd ranges(m);
+    Eigen::VectorXd per_db(m);  // relative range error per dB of shadowing
+    for (int i = 0; i < m; ++i) {
+      const RadioLink& link = observation.links[i];
+      ranges(i) = MedianRangeM(context, *link.cell, link.rss_dbm);
+      per_db(i) = std::log(10.0) / (10.0 * LocalExponent(context, *link.cell, ranges(i)));
+    }
+    // W^-1 = Sigma_d = D L L^T D, so W^1/2 r = L^-1 D^-1 r.
+    const Eigen::MatrixXd lower = likelihood.covariance().llt().matrixL();
+    const Eigen::VectorXd scale = ranges.cwiseProduct(per_db);  // D at the measured ranges
+    const auto whiten = [&](const Eigen::MatrixXd& values) {
+      return Eigen::MatrixXd(
+          lower.triangularView<Eigen::Lower>().solve(scale.cwiseInverse().asDiagonal() * values));
+    };
+    const auto residuals = [&](const Eigen::Vector2d& x) {
+      Eigen::VectorXd r(m);
+      for (int i = 0; i < m; ++i) {
+        r(i) = LinkDistanceM(context, *observation.links[i].cell, x) - ranges(i);
+      }
+      return Eigen::VectorXd(whiten(r));
+    };
+    const EnuBox box =
+        SearchBox(observation, context, options_.search_sigmas, options_.max_range_m);
+    const Eigen::Vector2d start = BestGridNode(
+        [&](const Eigen::Vector2d& x) { return residuals(x).squaredNorm(); }, box,
+        options_.start_grid_nodes);
+    const LeastSquaresResult solved = SolveLeastSquares2d(residuals, m, start);
+    if (!InBox(box, solved.position)) {
+      return CoarseFix(observation, context, options_,
+                       "the least-squares point of the ranges lies outside the search area");
+    }
+    const std::optional<Eigen::Matrix2d> bread = InverseInformation(solved.jacobian);
+    if (!bread || !solved.position.allFinite()) {
+      return CoarseFix(observation, context, options_,
+                       "the ranges leave a direction of the position unobservable");
+    }
+    // The ranges' noise at the estimate, whitened like the residuals.
+    Eigen::VectorXd noise_scale(m);
+    for (int i = 0; i < m; ++i) {
+      noise_scale(i) =
+          LinkDistanceM(context, *observation.links[i].cell, solved.position) * per_db(i);
+    }
+    const Eigen::MatrixXd noise = whiten(noise_scale.asDiagonal() * lower);
+    const Eigen::Matrix2d meat =
+        solved.jacobian.transpose() * noise * noise.transpose() * solved.jacobian;
+    RadioFix fix;
+    fix.status = RadioStatus::kOk;
+    fix.position_in_enu = solved.position;
+    fix.covariance = *bread * meat * *bread;
+    fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose()).eval();
+    fix.radius_m = CircularRadius(fix.covariance, options_.coverage);
+    fix.cells_used = m;
+    fix.iterations = solved.iterations;
+    return fix;
+  }
+
+ private:
+  RadioEstimatorOptions options_;
+};
+
+}  // namespace
+
+std::unique_ptr<RadioEstimator> MakeLeastSquaresEstimator(const RadioEstimatorOptions& options) {
+  return std::make_unique<LeastSquaresEstimator>(options);
+}
+
+}  // namespace bimodal

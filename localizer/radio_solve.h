@@ -1,0 +1,80 @@
+// What the radio estimators share: the grid posterior (maximum likelihood,
+// and the coarse answer of every model-based estimator), a 2-parameter
+// least-squares solve with Ceres, a grid search for robust starts, and the
+// checks that decide whether a report can give a point at all.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "localizer/radio_estimators.h"
+#include "localizer/radio_problem.h"
+
+namespace bimodal {
+
+// The posterior of position on a grid over a box, under a flat prior.
+struct GridPosterior {
+  std::vector<Eigen::Vector2d> nodes;
+  std::vector<double> weights;  // sum to 1
+  double step_m = 0.0;
+  int passes = 0;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  Eigen::Vector2d mode = Eigen::Vector2d::Zero();  // the heaviest node
+};
+
+// Grid passes over `box`, each zooming onto the box that holds 99.9% of the
+// previous pass's mass (grown by a step), until that box spans at least a
+// quarter of the grid or the passes run out.
+GridPosterior ComputeGridPosterior(const RssLikelihood& likelihood, EnuBox box,
+                                   const RadioEstimatorOptions& options);
+
+// A fix at `estimate` from the posterior: the covariance is the posterior's
+// second moment about `estimate` (plus the grid's own step^2 / 12), the
+// radius the smallest circle about `estimate` holding `coverage` of the mass.
+RadioFix FixFromPosterior(const GridPosterior& posterior, const Eigen::Vector2d& estimate,
+                          double coverage);
+
+// Why `observation` cannot fix a point (fewer than three cells, masts on a
+// line or at one spot), or empty when it can.
+std::string WhyCoarse(const RadioObservation& observation, const RadioEstimatorOptions& options);
+
+// The coarse answer of a model-based estimator: the posterior's mean and the
+// radius about it, status kCoarse and `reason`.
+RadioFix CoarseFix(const RadioObservation& observation, const RadioContext& context,
+                   const RadioEstimatorOptions& options, const std::string& reason);
+
+using Residuals2d = std::function<Eigen::VectorXd(const Eigen::Vector2d&)>;
+
+struct LeastSquaresResult {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  Eigen::MatrixXd jacobian;  // of the residuals at `position`, num_residuals x 2
+  int iterations = 0;
+  bool converged = false;
+};
+
+// Minimises |residuals(x)|^2 from `start` (Ceres, Levenberg-Marquardt,
+// central numeric derivatives).
+LeastSquaresResult SolveLeastSquares2d(const Residuals2d& residuals, int num_residuals,
+                                       const Eigen::Vector2d& start);
+
+// The node of an n x n grid over `box` where `cost` is least.
+Eigen::Vector2d BestGridNode(const std::function<double(const Eigen::Vector2d&)>& cost,
+                             const EnuBox& box, int nodes);
+
+// Whether `position` lies in `box` (the search area, the estimators' prior).
+bool InBox(const EnuBox& box, const Eigen::Vector2d& position);
+
+// (J^T J)^-1 for whitened residuals; nullopt when singular or not finite.
+std::optional<Eigen::Matrix2d> InverseInformation(const Eigen::MatrixXd& jacobian);
+
+// The estimators of radio_least_squares.cc and radio_circles.cc (for
+// MakeRadioEstimator).
+std::unique_ptr<RadioEstimator> MakeLeastSquaresEstimator(const RadioEstimatorOptions& options);
+std::unique_ptr<RadioEstimator> MakeCirclesEstimator(const RadioEstimatorOptions& options);
+
+}  // namespace bimodal

@@ -1,0 +1,243 @@
+// `localizer radio`, `localizer calibrate` and `evaluate` as a user runs
+// them: results per report, the coarse and failed reports, the issue's bad
+// inputs (unknown cells, duplicate cells, RSS of +20 dBm or NaN, cells at one
+// spot, a cell without a position, a broken model file), exit codes, and
+// outputs that a failed run leaves alone.
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "shared/geodesy/geodesy.h"
+#include "shared/util/file.h"
+#include "tests/helpers/run_command.h"
+#include "tests/helpers/temp_dir.h"
+
+namespace bimodal {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::RunProjectCommand;
+
+// Four masts about 1 km apart around (31.29 N, 121.21 E). Not on one
+// circle: distance ratios to co-circular masts do not change under inversion
+// in their circle, so the paper's circles have two exact solutions there.
+constexpr const char* kCells =
+    "cell_id,lat,lon,height_m\n"
+    "a,31.2950,121.2050,30\n"
+    "b,31.2950,121.2150,30\n"
+    "c,31.2860,121.2050,30\n"
+    "d,31.2840,121.2180,30\n";
+
+std::vector<nlohmann::json> ReadJsonLines(const std::string& text) {
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) lines.push_back(nlohmann::json::parse(line));
+  return lines;
+}
+
+TEST(RadioCommandTest, PlacesEveryReportAndSaysWhyWhenItCannot) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.File("cells.csv"), kCells);
+  // r1: the powers the default model (P0 15 dBm, n 3.5) gives at a phone
+  // 300 m north-west of the square's centre, without shadowing.
+  const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
+  const Eigen::Vector3d phone(-212.0, 212.0, 0.0);
+  std::string r1;
+  for (const auto& [id, lat, lon] : {std::tuple{'a', 31.2950, 121.2050}, {'b', 31.2950, 121.2150},
+                                     {'c', 31.2860, 121.2050}, {'d', 31.2840, 121.2180}}) {
+    const Eigen::Vector3d offset = phone - frame.ToEnu(Geodetic{lat, lon, 0.0});
+    char row[64];
+    std::snprintf(row, sizeof(row), "r1,t,1,%c,%.2f\n", id,
+                  15.0 - 35.0 * std::log10(std::hypot(offset.head<2>().norm(), 28.5)));
+    r1 += row;
+  }
+  const Geodetic phone_position = frame.ToGeodetic(phone);
+  testing::WriteTextFile(dir.File("reports.csv"),
+                         "report_id,track_id,time_s,cell_id,rss_dbm\n" + r1 +
+                         "r2,t,2,a,-80\n"                       // one cell: coarse
+                         "r3,t,3,x,-70\nr3,t,3,y,-75\n"         // unknown cells: failed
+                         "r4,t,4,a,-85\nr4,t,4,zz,-88\nr4,t,4,b,-86\nr4,t,4,c,-90\n");
+  const auto run = RunProjectCommand(
+      "localizer", "radio -q --cells " + dir.File("cells.csv") + " --reports " +
+                       dir.File("reports.csv") + " --methods ml,wnls,circles,strongest,centroid");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::vector<nlohmann::json> results = ReadJsonLines(run.out);
+  ASSERT_EQ(results.size(), 4u);
+  EXPECT_EQ(results[0]["report_id"], "r1");
+  EXPECT_EQ(results[0]["track_id"], "t");
+  EXPECT_EQ(results[0]["status"], "ok");
+  EXPECT_EQ(results[0]["estimates"].size(), 5u);
+  for (const nlohmann::json& estimate : results[0]["estimates"]) {
+    EXPECT_EQ(estimate["status"], "ok") << estimate.dump();
+    // Inside the masts' square, with a finite positive radius; the
+    // model-based ones at the phone, up to the 0.01 dB rounding (metres).
+    const double lat = estimate["location"]["lat"].get<double>();
+    const double lng = estimate["location"]["lng"].get<double>();
+    EXPECT_NEAR(lat, 31.2905, 0.0045) << estimate.dump();
+    EXPECT_NEAR(lng, 121.21, 0.005) << estimate.dump();
+    const std::string method = estimate["method"];
+    if (method == "ml" || method == "wnls" || method == "circles") {
+      EXPECT_NEAR(lat, phone_position.lat_deg, 5e-5) << estimate.dump();  // 5 m
+      EXPECT_NEAR(lng, phone_position.lon_deg, 5e-5) << estimate.dump();
+    }
+    EXPECT_GT(estimate["accuracy"].get<double>(), 0.0);
+    EXPECT_TRUE(std::isfinite(estimate["accuracy"].get<double>()));
+  }
+  EXPECT_EQ(results[1]["status"], "coarse");
+  EXPECT_THAT(results[1]["reason"].get<std::string>(), HasSubstr("1 known cell"));
+  EXPECT_TRUE(results[1].contains("location"));
+  EXPECT_EQ(results[2]["status"], "failed");
+  EXPECT_THAT(results[2]["reason"].get<std::string>(), HasSubstr("none of the 2 cells"));
+  EXPECT_FALSE(results[2].contains("location"));
+  EXPECT_EQ(results[3]["radio"]["unknown_cells"], nlohmann::json::array({"zz"}));
+  EXPECT_EQ(results[3]["status"], "ok");
+}
+
+TEST(RadioCommandTest, CellsAtOneSpotGiveACoarseAnswerNotANan) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.File("cells.csv"),
+                         "cell_id,lat,lon\na,31.29,121.21\nb,31.29,121.21\nc,31.29,121.21\n");
+  testing::WriteTextFile(dir.File("reports.csv"),
+                         "report_id,cell_id,rss_dbm\nr,a,-80\nr,b,-85\nr,c,-90\n");
+  const auto run = RunProjectCommand("localizer", "radio -q --cells " + dir.File("cells.csv") +
+                                                      " --reports " + dir.File("reports.csv") +
+                                                      " --methods all");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json result = nlohmann::json::parse(run.out);
+  EXPECT_EQ(result["status"], "coarse");
+  EXPECT_THAT(result["reason"].get<std::string>(), HasSubstr("one spot"));
+  EXPECT_THAT(run.out, ::testing::Not(HasSubstr("null")));  // nlohmann writes NaN as null
+  EXPECT_THAT(run.out, ::testing::Not(HasSubstr("nan")));
+}
+
+TEST(RadioCommandTest, RefusesBadInputAndKeepsTheOutput) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.File("cells.csv"), kCells);
+  testing::WriteTextFile(dir.File("result.jsonl"), "previous\n");
+  const std::string cells = " --cells " + dir.File("cells.csv");
+  const std::string keep = " -o " + dir.File("result.jsonl");
+  const auto radio = [&](const std::string& name, const std::string& reports,
+                         const std::string& extra = "") {
+    testing::WriteTextFile(dir.File(name), reports);
+    return RunProjectCommand("localizer",
+                             "radio -q" + cells + " --reports " + dir.File(name) + extra + keep);
+  };
+  // RSS of +20 dBm and NaN: out of range, named by line and field.
+  const auto strong = radio("strong.csv", "report_id,cell_id,rss_dbm\nr,a,-80\nr,b,20\n");
+  EXPECT_EQ(strong.exit_code, 3);
+  EXPECT_THAT(strong.err, HasSubstr("strong.csv:3: field 'rss_dbm'"));
+  const auto nan = radio("nan.csv", "report_id,cell_id,rss_dbm\nr,a,nan\n");
+  EXPECT_EQ(nan.exit_code, 3);
+  EXPECT_THAT(nan.err, HasSubstr("nan.csv:2: field 'rss_dbm'"));
+  // A cell twice in one report: refused when asked to, else the first kept.
+  const std::string twice = "report_id,cell_id,rss_dbm\nr,a,-80\nr,b,-85\nr,a,-90\nr,c,-88\n";
+  const auto rejected = radio("twice.csv", twice, " --duplicate-cells reject");
+  EXPECT_EQ(rejected.exit_code, 3);
+  EXPECT_THAT(rejected.err, HasSubstr("twice.csv:4"));
+  // A cell without a position.
+  testing::WriteTextFile(dir.File("no_position.csv"), "cell_id,lat,lon\na,31.29,\n");
+  const auto no_position = RunProjectCommand(
+      "localizer", "radio -q --cells " + dir.File("no_position.csv") + " --reports " +
+                       dir.File("twice.csv") + keep);
+  EXPECT_EQ(no_position.exit_code, 3);
+  EXPECT_THAT(no_position.err, HasSubstr("no_position.csv:2: field 'lon'"));
+  // A model file with a misspelt parameter, a bad version, and one missing.
+  testing::WriteTextFile(dir.File("model.json"),
+                         R"({"format": "bimodal-radio-model", "version": 1,
+                             "model": "log-distance", "parameters": {"path_loss_exponnt": 3}})");
+  const auto misspelt = radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n",
+                              " --model " + dir.File("model.json"));
+  EXPECT_EQ(misspelt.exit_code, 3);
+  EXPECT_THAT(misspelt.err, HasSubstr("parameters.path_loss_exponnt"));
+  testing::WriteTextFile(dir.File("future.json"),
+                         R"({"format": "bimodal-radio-model", "version": 7, "model": "log-distance"})");
+  const auto future = radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n",
+                            " --model " + dir.File("future.json"));
+  EXPECT_EQ(future.exit_code, 3);
+  EXPECT_THAT(future.err, HasSubstr("version 7"));
+  EXPECT_EQ(radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n",
+                  " --model " + dir.File("none.json"))
+                .exit_code,
+            4);
+  // Usage and range errors.
+  EXPECT_EQ(radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n", " --methods magic").exit_code,
+            2);
+  EXPECT_EQ(radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n", " --coverage 1.5").exit_code,
+            5);
+  EXPECT_EQ(RunProjectCommand("localizer", "radio -q" + cells).exit_code, 2);  // no reports
+  EXPECT_EQ(ReadFileToString(dir.File("result.jsonl")), "previous\n");
+  // The duplicate kept first by default: the run succeeds and writes.
+  const auto kept = radio("twice.csv", twice);
+  EXPECT_EQ(kept.exit_code, 0) << kept.err;
+  EXPECT_THAT(ReadFileToString(dir.File("result.jsonl")), HasSubstr("\"report_id\":\"r\""));
+}
+
+TEST(RadioCommandTest, CalibrateAndEvaluateRoundTrip) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.File("cells.csv"), kCells);
+  // Reports from an exact log-distance law, P0 -20 dBm at 1 m and n 3: the
+  // pooled fit recovers them (sigma 0 up to the rounding of the CSV, and the
+  // mean-of-cells frame of the localizer against this one: curvature, mm).
+  std::string reports = "report_id,cell_id,rss_dbm\n";
+  std::string truth = "report_id,lat,lon\n";
+  const double cells[4][2] = {{31.2950, 121.2050}, {31.2950, 121.2150}, {31.2860, 121.2050},
+                              {31.2840, 121.2180}};
+  const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
+  for (int r = 0; r < 12; ++r) {
+    const Geodetic phone{31.2870 + 0.0007 * r, 121.2060 + 0.0007 * r, 0.0};
+    char row[128];
+    std::snprintf(row, sizeof(row), "r%d,%.9f,%.9f\n", r, phone.lat_deg, phone.lon_deg);
+    truth += row;
+    for (int c = 0; c < 4; ++c) {
+      const Eigen::Vector3d offset =
+          frame.ToEnu(phone) - frame.ToEnu(Geodetic{cells[c][0], cells[c][1], 0.0});
+      const double d = std::hypot(offset.head<2>().norm(), 30.0 - 1.5);
+      std::snprintf(row, sizeof(row), "r%d,%c,%.6f\n", r, 'a' + c, -20.0 - 30.0 * std::log10(d));
+      reports += row;
+    }
+  }
+  testing::WriteTextFile(dir.File("reports.csv"), reports);
+  testing::WriteTextFile(dir.File("truth.csv"), truth);
+  const auto calibrate = RunProjectCommand(
+      "localizer", "calibrate -q --cells " + dir.File("cells.csv") + " --reports " +
+                       dir.File("reports.csv") + " --truth " + dir.File("truth.csv") + " -o " +
+                       dir.File("model.json"));
+  ASSERT_EQ(calibrate.exit_code, 0) << calibrate.err;
+  const nlohmann::json model = nlohmann::json::parse(ReadFileToString(dir.File("model.json")));
+  EXPECT_NEAR(model["parameters"]["path_loss_exponent"].get<double>(), 3.0, 0.01);
+  EXPECT_NEAR(model["parameters"]["ref_power_dbm"].get<double>(), -20.0, 0.2);
+  EXPECT_LT(model["parameters"]["shadowing_sigma_db"].get<double>(), 0.05);
+  // With the fitted model, noiseless reports are placed within metres.
+  const auto radio = RunProjectCommand(
+      "localizer", "radio -q --cells " + dir.File("cells.csv") + " --reports " +
+                       dir.File("reports.csv") + " --model " + dir.File("model.json") +
+                       " --methods ml,centroid -o " + dir.File("results.jsonl"));
+  ASSERT_EQ(radio.exit_code, 0) << radio.err;
+  const auto evaluate = RunProjectCommand(
+      "evaluate", "--json --results " + dir.File("results.jsonl") + " --truth " +
+                      dir.File("truth.csv"));
+  ASSERT_EQ(evaluate.exit_code, 0) << evaluate.err;
+  const nlohmann::json table = nlohmann::json::parse(evaluate.out);
+  ASSERT_EQ(table.size(), 2u);
+  EXPECT_EQ(table[0]["method"], "ml");
+  EXPECT_EQ(table[0]["n"], 12);
+  EXPECT_LT(table[0]["p95_m"].get<double>(), 5.0);
+  EXPECT_EQ(table[1]["method"], "centroid");
+  EXPECT_GT(table[1]["median_m"].get<double>(), table[0]["median_m"].get<double>());
+  // Truth that is not CSV of the right shape: named by line and field.
+  testing::WriteTextFile(dir.File("bad_truth.csv"), "report_id,lat,lon\nr0,95,121\n");
+  const auto bad = RunProjectCommand("evaluate", "--results " + dir.File("results.jsonl") +
+                                                     " --truth " + dir.File("bad_truth.csv"));
+  EXPECT_EQ(bad.exit_code, 3);
+  EXPECT_THAT(bad.err, HasSubstr("bad_truth.csv:2"));
+}
+
+}  // namespace
+}  // namespace bimodal
