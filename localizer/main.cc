@@ -183,7 +183,8 @@ void AddRadioCommand(CLI::App& app, RadioCommand& c) {
       "that hears one or two known cells gets a coarse answer (status \"coarse\", the reason "
       "and an honest radius); one with no known cell gets status \"failed\". Neither is an "
       "error.");
-  radio->add_option("--cells", c.inputs.cells_path, "Cells CSV: cell_id, lat, lon [, height_m, ...]")
+  radio
+      ->add_option("--cells", c.inputs.cells_path, "Cells CSV: cell_id, lat, lon [, height_m, ...]")
       ->required();
   radio->add_option("--reports", c.inputs.reports_path,
                     "Measurement reports CSV: report_id, cell_id, rss_dbm [, time_s, track_id]");
@@ -270,8 +271,7 @@ int RunRadio(RadioCommand& c) {
       fixes.push_back(estimator->Estimate(observation, setup.context()));
     }
     if (fixes.front().status != RadioStatus::kFailed) ++placed;
-    const nlohmann::ordered_json json =
-        RadioResultJson(report, observation, fixes, setup.frame());
+    const nlohmann::ordered_json json = RadioResultJson(report, observation, fixes, setup.frame());
     out << (c.inputs.request_path.empty() ? json.dump() : json.dump(2)) << "\n";
     progress.Advance();
   }
@@ -300,8 +300,7 @@ void AddCalibrateCommand(CLI::App& app, CalibrateCommand& c) {
       "correlation of shadowing between cells of a report. Crude on purpose: no censoring, "
       "saturation or per-cell terms.");
   calibrate->add_option("--cells", c.inputs.cells_path, "Cells CSV")->required();
-  calibrate->add_option("--reports", c.inputs.reports_path, "Measurement reports CSV")
-      ->required();
+  calibrate->add_option("--reports", c.inputs.reports_path, "Measurement reports CSV")->required();
   calibrate->add_option("--truth", c.truth_path, "Truth CSV: report_id, lat, lon")->required();
   AddDuplicateCellsOption(*calibrate, c.duplicate_cells);
   calibrate->add_option("-o,--output", c.output, "Radio model file (JSON, written atomically)")
@@ -318,8 +317,8 @@ int RunCalibrate(CalibrateCommand& c) {
   const RadioModelSpec spec =
       FitLogDistancePooled(setup, inputs.reports, truth, c.inputs.reports_path, &stats);
   WriteFileAtomically(c.output, RadioModelJson(spec));
-  LogInfo() << "fitted " << stats.links << " links of " << stats.reports
-            << " reports: P0 " << spec.log_distance.ref_power_dbm << " dBm at 1 m, n "
+  LogInfo() << "fitted " << stats.links << " links of " << stats.reports << " reports: P0 "
+            << spec.log_distance.ref_power_dbm << " dBm at 1 m, n "
             << spec.log_distance.path_loss_exponent << ", sigma "
             << spec.log_distance.shadowing_sigma_db << " dB, rho " << spec.shadowing_correlation
             << " (" << stats.reports_without_truth << " reports without truth, "

@@ -34,10 +34,9 @@ RadioModelSpec FitLogDistancePooled(const RadioSetup& setup, const std::vector<R
     counts.unknown_cells += static_cast<int64_t>(observation.unknown_cell_ids.size());
     const size_t first = x.size();
     for (const RadioLink& link : observation.links) {
-      const double distance_m =
-          std::max(std::hypot((position - link.cell->position_in_enu).norm(),
-                              link.cell->height_m - receiver_height_m),
-                   1.0);
+      const double distance_m = std::max(std::hypot((position - link.cell->position_in_enu).norm(),
+                                                    link.cell->height_m - receiver_height_m),
+                                         1.0);
       x.push_back(10.0 * std::log10(distance_m));
       y.push_back(link.rss_dbm);
     }

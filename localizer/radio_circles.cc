@@ -51,7 +51,6 @@ class CirclesEstimator final : public RadioEstimator {
   explicit CirclesEstimator(const RadioEstimatorOptions& options) : options_(options) {}
   RadioMethod method() const override { return RadioMethod::kCircles; }
 
-
  protected:
   RadioFix EstimateFromCells(const RadioObservation& observation,
                              const RadioContext& context) const override {
@@ -85,28 +84,26 @@ class CirclesEstimator final : public RadioEstimator {
       difference(p, j) = -1.0;
       log_ratio(p) = log_range(i) - log_range(j);
       // Eq. 6 with each cell's own sigma and local exponent.
-      const double variance =
-          LogRatioVariance(std::sqrt(likelihood.covariance()(i, i)),
-                           std::sqrt(likelihood.covariance()(j, j)), -1.0 / (10.0 * per_db(i)),
-                           -1.0 / (10.0 * per_db(j)), context.shadowing_correlation);
+      const double variance = LogRatioVariance(
+          std::sqrt(likelihood.covariance()(i, i)), std::sqrt(likelihood.covariance()(j, j)),
+          -1.0 / (10.0 * per_db(i)), -1.0 / (10.0 * per_db(j)), context.shadowing_correlation);
       weight_sqrt(p) = 1.0 / std::sqrt(variance);
     }
     const auto residuals = [&](const Eigen::Vector2d& x) {
       Eigen::VectorXd r(count);
       for (int p = 0; p < count; ++p) {
         const auto [i, j] = pairs[p];
-        r(p) = weight_sqrt(p) *
-               (std::log10(LinkDistanceM(context, *observation.links[i].cell, x) /
-                           LinkDistanceM(context, *observation.links[j].cell, x)) -
-                log_ratio(p));
+        r(p) = weight_sqrt(p) * (std::log10(LinkDistanceM(context, *observation.links[i].cell, x) /
+                                            LinkDistanceM(context, *observation.links[j].cell, x)) -
+                                 log_ratio(p));
       }
       return r;
     };
     const EnuBox box =
         SearchBox(observation, context, options_.search_sigmas, options_.max_range_m);
-    const Eigen::Vector2d start = BestGridNode(
-        [&](const Eigen::Vector2d& x) { return residuals(x).squaredNorm(); }, box,
-        options_.start_grid_nodes);
+    const Eigen::Vector2d start =
+        BestGridNode([&](const Eigen::Vector2d& x) { return residuals(x).squaredNorm(); }, box,
+                     options_.start_grid_nodes);
     const LeastSquaresResult solved = SolveLeastSquares2d(residuals, count, start);
     if (!InBox(box, solved.position)) {
       return CoarseFix(observation, context, options_,
@@ -124,7 +121,7 @@ class CirclesEstimator final : public RadioEstimator {
     RadioFix fix;
     fix.status = RadioStatus::kOk;
     fix.position_in_enu = solved.position;
-    fix.covariance = *bread * meat * *bread;
+    fix.covariance = *bread * meat * *bread * VarianceFactor(residuals(solved.position));
     fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose()).eval();
     fix.radius_m = CircularRadius(fix.covariance, options_.coverage);
     fix.cells_used = m;
@@ -140,8 +137,7 @@ class CirclesEstimator final : public RadioEstimator {
 }  // namespace
 
 ApolloniusCircle MakeApolloniusCircle(const Eigen::Vector2d& mast_i, double height_i_m,
-                                      const Eigen::Vector2d& mast_j, double height_j_m,
-                                      double k) {
+                                      const Eigen::Vector2d& mast_j, double height_j_m, double k) {
   ApolloniusCircle circle;
   const double k2 = k * k;
   if (std::abs(k2 - 1.0) < 1e-12) {
@@ -151,16 +147,15 @@ ApolloniusCircle MakeApolloniusCircle(const Eigen::Vector2d& mast_i, double heig
   }
   circle.center = (k2 * mast_j - mast_i) / (k2 - 1.0);
   const double distance_m = (mast_i - mast_j).norm();
-  const double radius_squared = std::pow(k * distance_m / (k2 - 1.0), 2) +
-                                (height_i_m * height_i_m - k2 * height_j_m * height_j_m) /
-                                    (k2 - 1.0);
+  const double radius_squared =
+      std::pow(k * distance_m / (k2 - 1.0), 2) +
+      (height_i_m * height_i_m - k2 * height_j_m * height_j_m) / (k2 - 1.0);
   circle.empty = radius_squared < 0.0;
   circle.radius_m = std::sqrt(std::max(radius_squared, 0.0));
   return circle;
 }
 
-double LogRatioVariance(double sigma_i_db, double sigma_j_db, double n_i, double n_j,
-                        double rho) {
+double LogRatioVariance(double sigma_i_db, double sigma_j_db, double n_i, double n_j, double rho) {
   const double a = sigma_i_db / (10.0 * n_i);
   const double b = sigma_j_db / (10.0 * n_j);
   return a * a + b * b - 2.0 * rho * a * b;

@@ -62,15 +62,13 @@ class StrongestCellEstimator final : public RadioEstimator {
   explicit StrongestCellEstimator(const RadioEstimatorOptions& options) : options_(options) {}
   RadioMethod method() const override { return RadioMethod::kStrongestCell; }
 
-
  protected:
   RadioFix EstimateFromCells(const RadioObservation& observation,
                              const RadioContext& context) const override {
     const RadioLink& strongest = observation.links.front();
     RadioFix fix = IsotropicFix(
         strongest.cell->position_in_enu,
-        RangeBound(context, strongest, options_.coverage, options_.max_range_m),
-        options_.coverage);
+        RangeBound(context, strongest, options_.coverage, options_.max_range_m), options_.coverage);
     fix.cells_used = 1;
     return fix;
   }
@@ -88,7 +86,6 @@ class CentroidEstimator final : public RadioEstimator {
   explicit CentroidEstimator(const RadioEstimatorOptions& options) : options_(options) {}
   RadioMethod method() const override { return RadioMethod::kCentroid; }
 
-
  protected:
   RadioFix EstimateFromCells(const RadioObservation& observation,
                              const RadioContext& context) const override {
@@ -104,9 +101,9 @@ class CentroidEstimator final : public RadioEstimator {
     const Eigen::Vector2d centroid = sum / total;
     double radius_m = std::numeric_limits<double>::infinity();
     for (const RadioLink& link : observation.links) {
-      radius_m = std::min(radius_m, (link.cell->position_in_enu - centroid).norm() +
-                                        RangeBound(context, link, options_.coverage,
-                                                   options_.max_range_m));
+      radius_m = std::min(radius_m,
+                          (link.cell->position_in_enu - centroid).norm() +
+                              RangeBound(context, link, options_.coverage, options_.max_range_m));
     }
     RadioFix fix = IsotropicFix(centroid, radius_m, options_.coverage);
     fix.cells_used = static_cast<int>(observation.links.size());
@@ -121,7 +118,6 @@ class MaximumLikelihoodEstimator final : public RadioEstimator {
  public:
   explicit MaximumLikelihoodEstimator(const RadioEstimatorOptions& options) : options_(options) {}
   RadioMethod method() const override { return RadioMethod::kMaximumLikelihood; }
-
 
  protected:
   RadioFix EstimateFromCells(const RadioObservation& observation,
@@ -142,8 +138,7 @@ class MaximumLikelihoodEstimator final : public RadioEstimator {
         [&](const Eigen::Vector2d& x) { return likelihood.WhitenedResiduals(x); },
         likelihood.size(), posterior.mode);
     if (refined.position.allFinite() &&
-        (refined.position - posterior.mode).lpNorm<Eigen::Infinity>() <=
-            2.0 * posterior.step_m &&
+        (refined.position - posterior.mode).lpNorm<Eigen::Infinity>() <= 2.0 * posterior.step_m &&
         likelihood.LogLikelihood(refined.position) >= likelihood.LogLikelihood(estimate)) {
       estimate = refined.position;
     }
@@ -221,9 +216,8 @@ double CircularRadius(const Eigen::Matrix2d& covariance, double probability) {
       const double t = M_PI * ((i + 0.5) / kSteps - 0.5);
       const double z1 = radius * std::sin(t) / sqrt_largest;
       const double inner_bound = radius * std::cos(t);
-      const double inner = sqrt_smallest == 0.0
-                               ? 1.0
-                               : std::erf(inner_bound / (sqrt_smallest * std::sqrt(2.0)));
+      const double inner =
+          sqrt_smallest == 0.0 ? 1.0 : std::erf(inner_bound / (sqrt_smallest * std::sqrt(2.0)));
       sum += std::exp(-0.5 * z1 * z1) * inner * std::cos(t);
     }
     return sum * (M_PI / kSteps) * radius / sqrt_largest / std::sqrt(2.0 * M_PI);

@@ -24,7 +24,6 @@ class LeastSquaresEstimator final : public RadioEstimator {
   explicit LeastSquaresEstimator(const RadioEstimatorOptions& options) : options_(options) {}
   RadioMethod method() const override { return RadioMethod::kLeastSquares; }
 
-
  protected:
   RadioFix EstimateFromCells(const RadioObservation& observation,
                              const RadioContext& context) const override {
@@ -56,9 +55,9 @@ class LeastSquaresEstimator final : public RadioEstimator {
     };
     const EnuBox box =
         SearchBox(observation, context, options_.search_sigmas, options_.max_range_m);
-    const Eigen::Vector2d start = BestGridNode(
-        [&](const Eigen::Vector2d& x) { return residuals(x).squaredNorm(); }, box,
-        options_.start_grid_nodes);
+    const Eigen::Vector2d start =
+        BestGridNode([&](const Eigen::Vector2d& x) { return residuals(x).squaredNorm(); }, box,
+                     options_.start_grid_nodes);
     const LeastSquaresResult solved = SolveLeastSquares2d(residuals, m, start);
     if (!InBox(box, solved.position)) {
       return CoarseFix(observation, context, options_,
@@ -81,7 +80,7 @@ class LeastSquaresEstimator final : public RadioEstimator {
     RadioFix fix;
     fix.status = RadioStatus::kOk;
     fix.position_in_enu = solved.position;
-    fix.covariance = *bread * meat * *bread;
+    fix.covariance = *bread * meat * *bread * VarianceFactor(residuals(solved.position));
     fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose()).eval();
     fix.radius_m = CircularRadius(fix.covariance, options_.coverage);
     fix.cells_used = m;

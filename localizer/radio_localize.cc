@@ -23,8 +23,8 @@ Geodetic MeanPosition(const std::vector<CellRecord>& records, const std::string&
 }
 
 Json Matrix2Json(const Eigen::Matrix2d& matrix) {
-  return Json::array({Json::array({matrix(0, 0), matrix(0, 1)}),
-                      Json::array({matrix(1, 0), matrix(1, 1)})});
+  return Json::array(
+      {Json::array({matrix(0, 0), matrix(0, 1)}), Json::array({matrix(1, 0), matrix(1, 1)})});
 }
 
 }  // namespace

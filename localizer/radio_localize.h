@@ -52,7 +52,6 @@ nlohmann::ordered_json RadioFixJson(const RadioFix& fix, const EnuFrame& frame);
 // fields at the top level, "radio" with the cells heard, used and unknown,
 // and "estimates" with every fix (the first included), for evaluation.
 nlohmann::ordered_json RadioResultJson(const Report& report, const RadioObservation& observation,
-                                       const std::vector<RadioFix>& fixes,
-                                       const EnuFrame& frame);
+                                       const std::vector<RadioFix>& fixes, const EnuFrame& frame);
 
 }  // namespace bimodal

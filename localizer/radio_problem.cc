@@ -56,9 +56,8 @@ double LocalExponent(const RadioContext& context, const RadioCell& cell, double 
   const double height_m = cell.height_m - context.receiver_height_m;
   const auto mean_at = [&](double link_m) {
     const double horizontal_m = std::sqrt(std::max(0.0, link_m * link_m - height_m * height_m));
-    return context.model->MeanRssDbm(cell,
-                                     cell.position_in_enu + Eigen::Vector2d(horizontal_m, 0.0),
-                                     context.receiver_height_m);
+    return context.model->MeanRssDbm(
+        cell, cell.position_in_enu + Eigen::Vector2d(horizontal_m, 0.0), context.receiver_height_m);
   };
   const double factor = 1.05;
   const double near_m = std::max(distance_m / factor, std::abs(height_m));
@@ -89,8 +88,8 @@ RssLikelihood::RssLikelihood(const RadioObservation& observation, const RadioCon
 Eigen::VectorXd RssLikelihood::Means(const Eigen::Vector2d& position_in_enu) const {
   Eigen::VectorXd means(size());
   for (int i = 0; i < size(); ++i) {
-    means(i) = context_.model->MeanRssDbm(*links_[i].cell, position_in_enu,
-                                          context_.receiver_height_m);
+    means(i) =
+        context_.model->MeanRssDbm(*links_[i].cell, position_in_enu, context_.receiver_height_m);
   }
   return means;
 }

@@ -34,7 +34,7 @@ struct RadioLink {
 };
 
 struct RadioObservation {
-  std::vector<RadioLink> links;  // heard cells of the table, strongest first
+  std::vector<RadioLink> links;               // heard cells of the table, strongest first
   std::vector<std::string> unknown_cell_ids;  // heard but absent from the table
   int cells_heard = 0;                        // all cells of the report
 };

@@ -5,9 +5,9 @@
 #include <limits>
 #include <numeric>
 
+#include <ceres/ceres.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
-#include <ceres/ceres.h>
 
 namespace bimodal {
 namespace {
@@ -140,8 +140,10 @@ std::string WhyCoarse(const RadioObservation& observation, const RadioEstimatorO
     const Eigen::Vector2d offset = link.cell->position_in_enu - mean;
     scatter += offset * offset.transpose() / static_cast<double>(m);
   }
-  const Eigen::Vector2d spread =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter).eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  const Eigen::Vector2d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter)
+                                     .eigenvalues()
+                                     .cwiseMax(0.0)
+                                     .cwiseSqrt();
   if (spread(1) < options.min_cell_spread_m) {
     return "the " + std::to_string(m) + " known cells heard stand at one spot";
   }
@@ -211,9 +213,14 @@ Eigen::Vector2d BestGridNode(const std::function<double(const Eigen::Vector2d&)>
   return best_node;
 }
 
+double VarianceFactor(const Eigen::VectorXd& whitened_residuals) {
+  const Eigen::Index n = whitened_residuals.size();
+  if (n <= 2) return 1.0;
+  return std::max(1.0, whitened_residuals.squaredNorm() / static_cast<double>(n - 2));
+}
+
 bool InBox(const EnuBox& box, const Eigen::Vector2d& position) {
-  return (position.array() >= box.min.array()).all() &&
-         (position.array() <= box.max.array()).all();
+  return (position.array() >= box.min.array()).all() && (position.array() <= box.max.array()).all();
 }
 
 std::optional<Eigen::Matrix2d> InverseInformation(const Eigen::MatrixXd& jacobian) {

@@ -66,6 +66,13 @@ LeastSquaresResult SolveLeastSquares2d(const Residuals2d& residuals, int num_res
 Eigen::Vector2d BestGridNode(const std::function<double(const Eigen::Vector2d&)>& cost,
                              const EnuBox& box, int nodes);
 
+// The a-posteriori variance factor of a least-squares fit, max(1, |r|^2 /
+// (n - 2)) for n whitened residuals at the solution (1 when n <= 2): a fit
+// worse than its weights promise (a model that does not hold: strong cells
+// heard because their shadowing was strong, quantisation, saturation)
+// widens its covariance; a better one does not shrink it.
+double VarianceFactor(const Eigen::VectorXd& whitened_residuals);
+
 // Whether `position` lies in `box` (the search area, the estimators' prior).
 bool InBox(const EnuBox& box, const Eigen::Vector2d& position);
 

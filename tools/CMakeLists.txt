@@ -41,6 +41,9 @@ if(BIMODAL_BUILD_BENCHMARKS)
   # tools/bench/features: grid SIFT against plain OpenCV SIFT on a real image.
   bimodal_executable(features_bench SOURCES bench/features_bench.cc
     DEPS bimodal::features benchmark::benchmark opencv_features2d opencv_imgcodecs opencv_imgproc)
+  # tools/bench/radio: the radio estimators against the centroid baseline.
+  bimodal_executable(radio_bench SOURCES bench/radio_bench.cc
+    DEPS bimodal::localizer_lib bimodal::sim_radio benchmark::benchmark)
   target_compile_definitions(features_bench PRIVATE
     BIMODAL_DEFAULT_DATA_DIR="${BIMODAL_DATA_DIR}")
 endif()

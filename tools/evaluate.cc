@@ -47,8 +47,8 @@ int Main(int argc, char** argv) {
     const std::vector<ScoredEstimate> estimates =
         ScoreResults(results, truth, method, &without_truth);
     if (without_truth > 0) {
-      LogWarning() << without_truth << " results have no truth (report_id not in "
-                   << truth_path << ")";
+      LogWarning() << without_truth << " results have no truth (report_id not in " << truth_path
+                   << ")";
     }
     std::unordered_set<std::string> scored;
     for (const ScoredEstimate& estimate : estimates) scored.insert(estimate.report_id);
@@ -61,12 +61,18 @@ int Main(int argc, char** argv) {
     }
     nlohmann::ordered_json out = nlohmann::ordered_json::array();
     for (const auto& [name, s] : summaries) {
-      out.push_back({{"method", name},         {"n", s.reports},
-                     {"placed", s.placed},     {"coarse", s.coarse},
-                     {"failed", s.failed},     {"median_m", s.median_m},
-                     {"p67_m", s.p67_m},       {"p95_m", s.p95_m},
-                     {"rmse_m", s.rmse_m},     {"median_accuracy_m", s.median_accuracy_m},
-                     {"coverage", s.coverage}, {"truth_without_result", missing}});
+      out.push_back({{"method", name},
+                     {"n", s.reports},
+                     {"placed", s.placed},
+                     {"coarse", s.coarse},
+                     {"failed", s.failed},
+                     {"median_m", s.median_m},
+                     {"p67_m", s.p67_m},
+                     {"p95_m", s.p95_m},
+                     {"rmse_m", s.rmse_m},
+                     {"median_accuracy_m", s.median_accuracy_m},
+                     {"coverage", s.coverage},
+                     {"truth_without_result", missing}});
     }
     std::cout << out.dump(2) << "\n";
     return static_cast<int>(kExitSuccess);

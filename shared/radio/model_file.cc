@@ -100,9 +100,9 @@ void ReadParameters(const ModelReader& reader, const Json& parameters, RadioMode
   reader.ExpectObject(parameters, path);
   switch (spec.kind) {
     case PropagationKind::kLogDistance: {
-      reader.OnlyKeys(parameters, path,
-                      {"ref_power_dbm", "path_loss_exponent", "shadowing_sigma_db",
-                       "min_distance_m"});
+      reader.OnlyKeys(
+          parameters, path,
+          {"ref_power_dbm", "path_loss_exponent", "shadowing_sigma_db", "min_distance_m"});
       LogDistanceOptions& options = spec.log_distance;
       Set(reader.Number(parameters, path, "ref_power_dbm"), options.ref_power_dbm);
       Set(reader.Number(parameters, path, "path_loss_exponent"), options.path_loss_exponent);
@@ -111,9 +111,9 @@ void ReadParameters(const ModelReader& reader, const Json& parameters, RadioMode
       break;
     }
     case PropagationKind::kCost231Hata: {
-      reader.OnlyKeys(parameters, path,
-                      {"eirp_dbm", "frequency_mhz", "metropolitan", "shadowing_sigma_db",
-                       "min_distance_m"});
+      reader.OnlyKeys(
+          parameters, path,
+          {"eirp_dbm", "frequency_mhz", "metropolitan", "shadowing_sigma_db", "min_distance_m"});
       Cost231HataOptions& options = spec.cost231_hata;
       Set(reader.Number(parameters, path, "eirp_dbm"), options.eirp_dbm);
       Set(reader.Number(parameters, path, "frequency_mhz"), options.frequency_mhz);
@@ -135,8 +135,8 @@ void ReadParameters(const ModelReader& reader, const Json& parameters, RadioMode
         } else if (*condition == "nlos") {
           options.condition = LineOfSight::kNlos;
         } else {
-          reader.Fail("parameters.condition", "expected \"los\" or \"nlos\", got \"" +
-                                                  *condition + "\"");
+          reader.Fail("parameters.condition",
+                      "expected \"los\" or \"nlos\", got \"" + *condition + "\"");
         }
       }
       Set(reader.Number(parameters, path, "eirp_dbm"), options.eirp_dbm);
@@ -330,8 +330,8 @@ std::shared_ptr<const PropagationModel> MakePropagationModel(const RadioModelSpe
     case PropagationKind::kTr38901Uma:
     case PropagationKind::kTr38901Umi: {
       Tr38901Options options = spec.tr38901;
-      options.scenario = spec.kind == PropagationKind::kTr38901Uma ? Tr38901Scenario::kUma
-                                                                   : Tr38901Scenario::kUmi;
+      options.scenario =
+          spec.kind == PropagationKind::kTr38901Uma ? Tr38901Scenario::kUma : Tr38901Scenario::kUmi;
       return std::make_shared<Tr38901Model>(options);
     }
   }

@@ -17,3 +17,5 @@ bimodal_test(radio_estimators_test LABEL unit SOURCES radio_estimators_test.cc
 bimodal_test(radio_command_test LABEL unit SOURCES radio_command_test.cc
   DEPS bimodal::util bimodal::geodesy nlohmann_json::nlohmann_json)
 add_dependencies(radio_command_test localizer evaluate)
+bimodal_test(radio_realdata_test LABEL realdata SOURCES radio_realdata_test.cc
+  DEPS bimodal::localizer_lib bimodal::eval)

@@ -50,8 +50,10 @@ TEST(RadioCommandTest, PlacesEveryReportAndSaysWhyWhenItCannot) {
   const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
   const Eigen::Vector3d phone(-212.0, 212.0, 0.0);
   std::string r1;
-  for (const auto& [id, lat, lon] : {std::tuple{'a', 31.2950, 121.2050}, {'b', 31.2950, 121.2150},
-                                     {'c', 31.2860, 121.2050}, {'d', 31.2840, 121.2180}}) {
+  for (const auto& [id, lat, lon] : {std::tuple{'a', 31.2950, 121.2050},
+                                     {'b', 31.2950, 121.2150},
+                                     {'c', 31.2860, 121.2050},
+                                     {'d', 31.2840, 121.2180}}) {
     const Eigen::Vector3d offset = phone - frame.ToEnu(Geodetic{lat, lon, 0.0});
     char row[64];
     std::snprintf(row, sizeof(row), "r1,t,1,%c,%.2f\n", id,
@@ -61,9 +63,9 @@ TEST(RadioCommandTest, PlacesEveryReportAndSaysWhyWhenItCannot) {
   const Geodetic phone_position = frame.ToGeodetic(phone);
   testing::WriteTextFile(dir.File("reports.csv"),
                          "report_id,track_id,time_s,cell_id,rss_dbm\n" + r1 +
-                         "r2,t,2,a,-80\n"                       // one cell: coarse
-                         "r3,t,3,x,-70\nr3,t,3,y,-75\n"         // unknown cells: failed
-                         "r4,t,4,a,-85\nr4,t,4,zz,-88\nr4,t,4,b,-86\nr4,t,4,c,-90\n");
+                             "r2,t,2,a,-80\n"                // one cell: coarse
+                             "r3,t,3,x,-70\nr3,t,3,y,-75\n"  // unknown cells: failed
+                             "r4,t,4,a,-85\nr4,t,4,zz,-88\nr4,t,4,b,-86\nr4,t,4,c,-90\n");
   const auto run = RunProjectCommand(
       "localizer", "radio -q --cells " + dir.File("cells.csv") + " --reports " +
                        dir.File("reports.csv") + " --methods ml,wnls,circles,strongest,centroid");
@@ -106,9 +108,9 @@ TEST(RadioCommandTest, CellsAtOneSpotGiveACoarseAnswerNotANan) {
                          "cell_id,lat,lon\na,31.29,121.21\nb,31.29,121.21\nc,31.29,121.21\n");
   testing::WriteTextFile(dir.File("reports.csv"),
                          "report_id,cell_id,rss_dbm\nr,a,-80\nr,b,-85\nr,c,-90\n");
-  const auto run = RunProjectCommand("localizer", "radio -q --cells " + dir.File("cells.csv") +
-                                                      " --reports " + dir.File("reports.csv") +
-                                                      " --methods all");
+  const auto run =
+      RunProjectCommand("localizer", "radio -q --cells " + dir.File("cells.csv") + " --reports " +
+                                         dir.File("reports.csv") + " --methods all");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json result = nlohmann::json::parse(run.out);
   EXPECT_EQ(result["status"], "coarse");
@@ -143,29 +145,30 @@ TEST(RadioCommandTest, RefusesBadInputAndKeepsTheOutput) {
   EXPECT_THAT(rejected.err, HasSubstr("twice.csv:4"));
   // A cell without a position.
   testing::WriteTextFile(dir.File("no_position.csv"), "cell_id,lat,lon\na,31.29,\n");
-  const auto no_position = RunProjectCommand(
-      "localizer", "radio -q --cells " + dir.File("no_position.csv") + " --reports " +
-                       dir.File("twice.csv") + keep);
+  const auto no_position =
+      RunProjectCommand("localizer", "radio -q --cells " + dir.File("no_position.csv") +
+                                         " --reports " + dir.File("twice.csv") + keep);
   EXPECT_EQ(no_position.exit_code, 3);
   EXPECT_THAT(no_position.err, HasSubstr("no_position.csv:2: field 'lon'"));
   // A model file with a misspelt parameter, a bad version, and one missing.
   testing::WriteTextFile(dir.File("model.json"),
                          R"({"format": "bimodal-radio-model", "version": 1,
                              "model": "log-distance", "parameters": {"path_loss_exponnt": 3}})");
-  const auto misspelt = radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n",
-                              " --model " + dir.File("model.json"));
+  const auto misspelt =
+      radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n", " --model " + dir.File("model.json"));
   EXPECT_EQ(misspelt.exit_code, 3);
   EXPECT_THAT(misspelt.err, HasSubstr("parameters.path_loss_exponnt"));
-  testing::WriteTextFile(dir.File("future.json"),
-                         R"({"format": "bimodal-radio-model", "version": 7, "model": "log-distance"})");
+  testing::WriteTextFile(
+      dir.File("future.json"),
+      R"({"format": "bimodal-radio-model", "version": 7, "model": "log-distance"})");
   const auto future = radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n",
                             " --model " + dir.File("future.json"));
   EXPECT_EQ(future.exit_code, 3);
   EXPECT_THAT(future.err, HasSubstr("version 7"));
-  EXPECT_EQ(radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n",
-                  " --model " + dir.File("none.json"))
-                .exit_code,
-            4);
+  EXPECT_EQ(
+      radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n", " --model " + dir.File("none.json"))
+          .exit_code,
+      4);
   // Usage and range errors.
   EXPECT_EQ(radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n", " --methods magic").exit_code,
             2);
@@ -187,8 +190,8 @@ TEST(RadioCommandTest, CalibrateAndEvaluateRoundTrip) {
   // mean-of-cells frame of the localizer against this one: curvature, mm).
   std::string reports = "report_id,cell_id,rss_dbm\n";
   std::string truth = "report_id,lat,lon\n";
-  const double cells[4][2] = {{31.2950, 121.2050}, {31.2950, 121.2150}, {31.2860, 121.2050},
-                              {31.2840, 121.2180}};
+  const double cells[4][2] = {
+      {31.2950, 121.2050}, {31.2950, 121.2150}, {31.2860, 121.2050}, {31.2840, 121.2180}};
   const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
   for (int r = 0; r < 12; ++r) {
     const Geodetic phone{31.2870 + 0.0007 * r, 121.2060 + 0.0007 * r, 0.0};
@@ -205,10 +208,10 @@ TEST(RadioCommandTest, CalibrateAndEvaluateRoundTrip) {
   }
   testing::WriteTextFile(dir.File("reports.csv"), reports);
   testing::WriteTextFile(dir.File("truth.csv"), truth);
-  const auto calibrate = RunProjectCommand(
-      "localizer", "calibrate -q --cells " + dir.File("cells.csv") + " --reports " +
-                       dir.File("reports.csv") + " --truth " + dir.File("truth.csv") + " -o " +
-                       dir.File("model.json"));
+  const auto calibrate =
+      RunProjectCommand("localizer", "calibrate -q --cells " + dir.File("cells.csv") +
+                                         " --reports " + dir.File("reports.csv") + " --truth " +
+                                         dir.File("truth.csv") + " -o " + dir.File("model.json"));
   ASSERT_EQ(calibrate.exit_code, 0) << calibrate.err;
   const nlohmann::json model = nlohmann::json::parse(ReadFileToString(dir.File("model.json")));
   EXPECT_NEAR(model["parameters"]["path_loss_exponent"].get<double>(), 3.0, 0.01);
@@ -220,9 +223,9 @@ TEST(RadioCommandTest, CalibrateAndEvaluateRoundTrip) {
                        dir.File("reports.csv") + " --model " + dir.File("model.json") +
                        " --methods ml,centroid -o " + dir.File("results.jsonl"));
   ASSERT_EQ(radio.exit_code, 0) << radio.err;
-  const auto evaluate = RunProjectCommand(
-      "evaluate", "--json --results " + dir.File("results.jsonl") + " --truth " +
-                      dir.File("truth.csv"));
+  const auto evaluate =
+      RunProjectCommand("evaluate", "--json --results " + dir.File("results.jsonl") + " --truth " +
+                                        dir.File("truth.csv"));
   ASSERT_EQ(evaluate.exit_code, 0) << evaluate.err;
   const nlohmann::json table = nlohmann::json::parse(evaluate.out);
   ASSERT_EQ(table.size(), 2u);

@@ -7,9 +7,9 @@
 #include <memory>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
-#include <gtest/gtest.h>
 
 #include "localizer/radio_circles.h"
 #include "localizer/radio_estimators.h"
@@ -156,8 +156,10 @@ TEST(LogRatioVariance, MatchesEquation6ByMonteCarlo) {
     double squares = 0.0;
     for (int i = 0; i < draws; ++i) {
       const double common = random.Normal(0.0, 1.0);
-      const double x1 = sigma * (std::sqrt(rho) * common + std::sqrt(1 - rho) * random.Normal(0, 1));
-      const double x2 = sigma * (std::sqrt(rho) * common + std::sqrt(1 - rho) * random.Normal(0, 1));
+      const double x1 =
+          sigma * (std::sqrt(rho) * common + std::sqrt(1 - rho) * random.Normal(0, 1));
+      const double x2 =
+          sigma * (std::sqrt(rho) * common + std::sqrt(1 - rho) * random.Normal(0, 1));
       // Attenuations A_i = A0 + 10 n log10 d_i + X_i with d1 / d2 = 2.
       const double log_k_estimate = (10 * n * std::log10(2.0) + x1 - x2) / (10.0 * n);
       sum += log_k_estimate;
@@ -276,8 +278,8 @@ TEST(RadioEstimators, MaximumLikelihoodAndLeastSquaresReachTheBound) {
       std::printf("  %-9s RMSE %7.1f m = %.2f x bound, coverage %.3f\n",
                   std::string(RadioMethodName(method)).c_str(), trials.rmse_m,
                   trials.rmse_m / bound_m, trials.coverage);
-      if (sigma == 4.0 && (method == RadioMethod::kMaximumLikelihood ||
-                           method == RadioMethod::kLeastSquares)) {
+      if (sigma == 4.0 &&
+          (method == RadioMethod::kMaximumLikelihood || method == RadioMethod::kLeastSquares)) {
         EXPECT_LE(trials.rmse_m, 1.2 * bound_m) << RadioMethodName(method);
         EXPECT_EQ(trials.not_ok, 0);
       }
@@ -323,11 +325,10 @@ TEST(RadioEstimators, OneOrTwoCellsGiveAnHonestCoarseAnswer) {
       const int trials = 200;
       for (int i = 0; i < trials; ++i) {
         const Eigen::Vector2d position(random.Uniform(-400, 400), random.Uniform(-400, 400));
-        const RadioFix fix = estimator->Estimate(drawer.Draw(position, random, cells),
-                                                 drawer.context());
+        const RadioFix fix =
+            estimator->Estimate(drawer.Draw(position, random, cells), drawer.context());
         ASSERT_EQ(fix.status, RadioStatus::kCoarse);
-        EXPECT_NE(fix.reason.find(cells == 1 ? "1 known cell" : "2 known cells"),
-                  std::string::npos)
+        EXPECT_NE(fix.reason.find(cells == 1 ? "1 known cell" : "2 known cells"), std::string::npos)
             << fix.reason;
         ASSERT_TRUE(fix.position_in_enu.allFinite());
         ASSERT_TRUE(std::isfinite(fix.radius_m));
@@ -366,9 +367,8 @@ TEST(RadioEstimators, NoKnownCellFailsWithTheReason) {
   RadioObservation observation;
   observation.cells_heard = 3;
   observation.unknown_cell_ids = {"x", "y", "z"};
-  const RadioFix fix =
-      MakeRadioEstimator(RadioMethod::kMaximumLikelihood, RadioEstimatorOptions())
-          ->Estimate(observation, drawer.context());
+  const RadioFix fix = MakeRadioEstimator(RadioMethod::kMaximumLikelihood, RadioEstimatorOptions())
+                           ->Estimate(observation, drawer.context());
   EXPECT_EQ(fix.status, RadioStatus::kFailed);
   EXPECT_EQ(fix.method, RadioMethod::kMaximumLikelihood);
   EXPECT_NE(fix.reason.find("none of the 3 cells heard"), std::string::npos) << fix.reason;

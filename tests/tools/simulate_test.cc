@@ -20,6 +20,7 @@
 #include "shared/camera/intrinsics_io.h"
 #include "shared/geodesy/geodesy.h"
 #include "shared/map/colmap_io.h"
+#include "shared/radio/model_file.h"
 #include "shared/tables/cells.h"
 #include "shared/tables/geotags.h"
 #include "shared/tables/reports.h"
@@ -309,6 +310,11 @@ TEST_F(SimulateTest, ShotsReportsCellsAndTruthLinkUp) {
   ASSERT_EQ(truth.size(), reports.size());
   ASSERT_EQ(occlusion.size(), shots.size());
   ASSERT_EQ(shot_truth.key_frames.size(), shots.size());
+  // The model the reports were drawn with, as a radio model file.
+  const RadioModelSpec model = ReadRadioModelFile(Path("truth/radio-model.json"));
+  EXPECT_EQ(model.kind, PropagationKind::kLogDistance);
+  EXPECT_EQ(model.log_distance.shadowing_sigma_db, options.radio.shadowing_sigma_db);
+  EXPECT_EQ(model.shadowing_correlation, options.radio.shadowing_correlation);
 
   const std::set<std::string> cell_ids = [&] {
     std::set<std::string> ids;

@@ -123,8 +123,7 @@ std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
     }
     const auto list = result.find("estimates");
     if (list == result.end()) {
-      estimates.push_back(
-          ScoreFix(result, default_method, *found->second, results_path, line, ""));
+      estimates.push_back(ScoreFix(result, default_method, *found->second, results_path, line, ""));
       continue;
     }
     if (!list->is_array()) throw InputError(results_path, line, "estimates", "not an array");
@@ -135,8 +134,8 @@ std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
       if (!fix.is_object() || method == fix.end() || !method->is_string()) {
         throw InputError(results_path, line, field + "method", "missing or not a string");
       }
-      estimates.push_back(ScoreFix(fix, method->get<std::string>(), *found->second,
-                                   results_path, line, field));
+      estimates.push_back(
+          ScoreFix(fix, method->get<std::string>(), *found->second, results_path, line, field));
     }
   }
   if (in.bad()) throw IoError(results_path, "read failed");
@@ -163,9 +162,9 @@ std::vector<std::pair<std::string, ErrorSummary>> SummarizeByMethod(
 std::string SummaryTable(const std::vector<std::pair<std::string, ErrorSummary>>& summaries) {
   std::string out;
   char row[256];
-  std::snprintf(row, sizeof(row), "%-10s %7s %7s %7s %7s %10s %10s %10s %10s %10s %8s\n",
-                "method", "n", "placed", "coarse", "failed", "median_m", "p67_m", "p95_m",
-                "rmse_m", "radius_m", "coverage");
+  std::snprintf(row, sizeof(row), "%-10s %7s %7s %7s %7s %10s %10s %10s %10s %10s %8s\n", "method",
+                "n", "placed", "coarse", "failed", "median_m", "p67_m", "p95_m", "rmse_m",
+                "radius_m", "coverage");
   out += row;
   for (const auto& [method, s] : summaries) {
     std::snprintf(row, sizeof(row),

@@ -16,10 +16,10 @@ namespace bimodal {
 struct ScoredEstimate {
   std::string report_id;
   std::string method;
-  std::string status;  // "ok", "coarse" or "failed"
-  double error_m = 0.0;      // horizontal, to the truth; unset when failed
-  double accuracy_m = 0.0;   // the reported radius
-  int64_t line = 0;          // in the result file
+  std::string status;       // "ok", "coarse" or "failed"
+  double error_m = 0.0;     // horizontal, to the truth; unset when failed
+  double accuracy_m = 0.0;  // the reported radius
+  int64_t line = 0;         // in the result file
 };
 
 struct ErrorSummary {

@@ -19,6 +19,7 @@
 #include "shared/camera/intrinsics_io.h"
 #include "shared/map/colmap_io.h"
 #include "shared/map/map.h"
+#include "shared/radio/model_file.h"
 #include "shared/util/error.h"
 #include "shared/util/file.h"
 #include "shared/util/log.h"
@@ -442,7 +443,28 @@ class Simulator {
                (report.report.time_s ? Text(*report.report.time_s) : "") + "\n";
     }
     WriteFileAtomically(out_.Path("truth/truth.csv"), truth);
+    WriteRadioModel();
     WriteGeotags();
+  }
+
+  // The model the reports were drawn with, as the localizer's radio model
+  // file: log-distance with the cells' own P0 and n (in cells.csv), the
+  // shadowing sigma and rho. Not what a user would have, hence under truth/.
+  void WriteRadioModel() {
+    const RadioSimOptions& radio = options_.radio;
+    RadioModelSpec spec;
+    spec.kind = PropagationKind::kLogDistance;
+    spec.log_distance.shadowing_sigma_db = radio.shadowing_sigma_db;
+    spec.shadowing_correlation = radio.shadowing_correlation;
+    spec.receiver_height_m = radio.receiver_height_m;
+    spec.source =
+        "simulate: the model the reports were drawn with (P0 and n per cell in cells.csv); "
+        "also fading " +
+        Text(radio.fading_sigma_db) + " dB, quantisation " + Text(radio.quantization_step_db) +
+        " dB, sensitivity " + Text(radio.sensitivity_dbm) + " dBm, saturation " +
+        Text(radio.saturation_dbm) + " dBm, shadowing decorrelation " +
+        Text(radio.decorrelation_distance_m) + " m";
+    WriteFileAtomically(out_.Path("truth/radio-model.json"), RadioModelJson(spec));
   }
 
   // GPS fixes at gps_rate_hz, each on the frame nearest its time.

@@ -15,6 +15,7 @@
 //   shots/camera.yml       the phone camera at zoom 1
 //   truth/truth.csv        report_id,lat,lon,track_id,time_s: where each report was sent
 //   truth/occlusion.csv    image,occluded_fraction of every shot
+//   truth/radio-model.json the radio model the reports were drawn with
 //   truth/shots/           COLMAP text model: each shot's true camera and pose
 //   truth/frames/          COLMAP text model: each video frame's true pose, and
 //                          the facade corners seen by two frames or more, with

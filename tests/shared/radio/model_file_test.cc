@@ -9,9 +9,8 @@ namespace bimodal {
 namespace {
 
 TEST(RadioModelFile, RoundTripsEveryModelAndItsCells) {
-  for (const PropagationKind kind :
-       {PropagationKind::kLogDistance, PropagationKind::kCost231Hata, PropagationKind::kTr38901Uma,
-        PropagationKind::kTr38901Umi}) {
+  for (const PropagationKind kind : {PropagationKind::kLogDistance, PropagationKind::kCost231Hata,
+                                     PropagationKind::kTr38901Uma, PropagationKind::kTr38901Umi}) {
     RadioModelSpec spec;
     spec.kind = kind;
     spec.log_distance.path_loss_exponent = 2.7;
@@ -56,10 +55,10 @@ TEST(RadioModelFile, RefusesBadFilesNamingTheField) {
   const std::string head = R"({"format": "bimodal-radio-model", "version": 1, )";
   using testing::ExpectInputError;
   ExpectInputError([&] { ParseRadioModel("{", "m.json"); }, "m.json", 0, "", "not valid JSON");
-  ExpectInputError([&] { ParseRadioModel(head + R"("model": "okumura"})", "m.json"); }, "m.json",
-                   0, "model", "unknown model");
-  ExpectInputError([&] { ParseRadioModel(R"({"format": "x", "version": 1})", "m.json"); },
-                   "m.json", 0, "format", "bimodal-radio-model");
+  ExpectInputError([&] { ParseRadioModel(head + R"("model": "okumura"})", "m.json"); }, "m.json", 0,
+                   "model", "unknown model");
+  ExpectInputError([&] { ParseRadioModel(R"({"format": "x", "version": 1})", "m.json"); }, "m.json",
+                   0, "format", "bimodal-radio-model");
   ExpectInputError(
       [&] {
         ParseRadioModel(head + R"("model": "log-distance", "parameters": {"n": 3}})", "m.json");
@@ -67,8 +66,8 @@ TEST(RadioModelFile, RefusesBadFilesNamingTheField) {
       "m.json", 0, "parameters.n", "unknown key");
   ExpectInputError(
       [&] {
-        ParseRadioModel(
-            head + R"("model": "cost231-hata", "parameters": {"metropolitan": "yes"}})", "m.json");
+        ParseRadioModel(head + R"("model": "cost231-hata", "parameters": {"metropolitan": "yes"}})",
+                        "m.json");
       },
       "m.json", 0, "parameters.metropolitan", "true or false");
   ExpectInputError(
