@@ -14,7 +14,6 @@ RadioModelSpec FitLogDistancePooled(const RadioSetup& setup, const std::vector<R
                                     const std::string& reports_source, PooledFitStats* stats) {
   std::unordered_map<std::string, const TruthRecord*> truth_by_id;
   for (const TruthRecord& record : truth) truth_by_id[record.report_id] = &record;
-  const double receiver_height_m = setup.spec().receiver_height_m;
   PooledFitStats counts;
   // Per link: x = 10 log10(d), y = rss; and each report's link range, for rho.
   std::vector<double> x;
@@ -34,9 +33,8 @@ RadioModelSpec FitLogDistancePooled(const RadioSetup& setup, const std::vector<R
     counts.unknown_cells += static_cast<int64_t>(observation.unknown_cell_ids.size());
     const size_t first = x.size();
     for (const RadioLink& link : observation.links) {
-      const double distance_m = std::max(std::hypot((position - link.cell->position_in_enu).norm(),
-                                                    link.cell->height_m - receiver_height_m),
-                                         1.0);
+      const double distance_m =
+          std::max(LinkDistanceM(setup.context(), *link.cell, position), kMinRangeM);
       x.push_back(10.0 * std::log10(distance_m));
       y.push_back(link.rss_dbm);
     }
@@ -90,17 +88,26 @@ RadioModelSpec FitLogDistancePooled(const RadioSetup& setup, const std::vector<R
 
   RadioModelSpec spec = setup.spec();
   spec.kind = PropagationKind::kLogDistance;
-  spec.log_distance.ref_power_dbm = intercept;
+  spec.log_distance.ref_power_dbm = std::clamp(intercept, -kMaxAbsPowerDbm, kMaxAbsPowerDbm);
   // A slope that rises with distance (a broken table) is refused by the
-  // model's Check(); keep it positive and say so in the source.
-  spec.log_distance.path_loss_exponent = std::max(-slope, 0.1);
-  spec.log_distance.shadowing_sigma_db = sigma_db;
+  // model's Check(); keep it in range and say so in the source.
+  spec.log_distance.path_loss_exponent =
+      std::clamp(-slope, kMinPathLossExponent, kMaxPathLossExponent);
+  spec.log_distance.shadowing_sigma_db = std::min(sigma_db, kMaxShadowingSigmaDb);
   spec.shadowing_correlation = rho;
-  spec.cells.clear();
+  // The fit is for every cell: over a table's own P0 and n too, which would
+  // otherwise take precedence over the model's defaults.
+  for (const RadioCell& cell : setup.cells()) {
+    if (!cell.ref_power_dbm && !cell.path_loss_exponent) continue;
+    CellModelOverride& values = spec.cells[cell.cell_id];
+    values.ref_power_dbm = spec.log_distance.ref_power_dbm;
+    values.path_loss_exponent = spec.log_distance.path_loss_exponent;
+  }
   spec.source = "pooled least-squares log-distance fit over " + std::to_string(x.size()) +
                 " links of " + std::to_string(counts.reports) + " reports with truth (" +
-                reports_source + "); fitted slope " + FormatShortest(-slope) +
-                ", no censoring or saturation treatment";
+                reports_source + "): exponent " + FormatShortest(-slope) + ", P0 " +
+                FormatShortest(intercept) + " dBm at 1 m, sigma " + FormatShortest(sigma_db) +
+                " dB; no censoring or saturation treatment";
   return spec;
 }
 

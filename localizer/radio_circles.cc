@@ -12,7 +12,10 @@
 // independent differences are counted m / 2 times each). The point is the
 // paper's; its covariance is the sandwich (J^T W J)^-1 J^T W C W J
 // (J^T W J)^-1 with C the true covariance of the pair residuals, so the
-// radius is honest anyway.
+// radius accounts for the correlation to first order. It under-covers all
+// the same where the ratios are far from linear (measured in simulation,
+// sigma 6 dB, rho 0.5: 85% of the truths within the nominal 95% radius,
+// against 95% for wnls; tests/localizer/radio_estimators_test.cc).
 //
 // Ratios alone have two weaknesses the other estimators do not: far from all
 // cells every ratio tends to 1, so the cost flattens out there; and when the
@@ -23,7 +26,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
+
+#include <Eigen/Cholesky>
 
 #include "localizer/radio_solve.h"
 
@@ -44,6 +51,31 @@ std::vector<CirclePair> ChoosePairs(int m, int max_circles) {
   }
   if (max_circles > 0 && static_cast<int>(pairs.size()) > max_circles) pairs.resize(max_circles);
   return pairs;
+}
+
+// Ratios fix no scale: test the one the point implies. At x the log ranges
+// log10 |x - c_i| exceed the measured ones by s_i; their mean has variance
+// 1^T C 1 / m^2 (C the log ranges' covariance: the common shadowing and
+// each cell's own). A mean more than 3.5 of its sigmas from 0 means the point
+// is at the wrong scale (a mirrored or far solution): the fix is coarse.
+std::string ScaleCheck(const RadioObservation& observation, const RadioContext& context,
+                       const Eigen::VectorXd& log_range, const Eigen::MatrixXd& covariance,
+                       const Eigen::Vector2d& x) {
+  const Eigen::Index m = log_range.size();
+  double mean = 0.0;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    mean += std::log10(LinkDistanceM(context, *observation.links[i].cell, x)) - log_range(i);
+  }
+  mean /= static_cast<double>(m);
+  const double sigma = std::sqrt(covariance.sum()) / static_cast<double>(m);
+  constexpr double kSigmas = 3.5;
+  if (std::abs(mean) <= kSigmas * sigma) return "";
+  char text[160];
+  std::snprintf(text, sizeof(text),
+                "the circles' point puts the phone %.2f times %s than its powers say (more "
+                "than %.1f sigma): ratios fix no scale",
+                std::pow(10.0, std::abs(mean)), mean > 0 ? "farther" : "nearer", kSigmas);
+  return text;
 }
 
 class CirclesEstimator final : public RadioEstimator {
@@ -89,7 +121,10 @@ class CirclesEstimator final : public RadioEstimator {
           -1.0 / (10.0 * per_db(i)), -1.0 / (10.0 * per_db(j)), context.shadowing_correlation);
       weight_sqrt(p) = 1.0 / std::sqrt(variance);
     }
-    const auto residuals = [&](const Eigen::Vector2d& x) {
+    LeastSquaresProblem problem;
+    problem.what = "circles";
+    problem.num_residuals = count;
+    problem.residuals = [&](const Eigen::Vector2d& x) {
       Eigen::VectorXd r(count);
       for (int p = 0; p < count; ++p) {
         const auto [i, j] = pairs[p];
@@ -99,34 +134,15 @@ class CirclesEstimator final : public RadioEstimator {
       }
       return r;
     };
-    const EnuBox box =
-        SearchBox(observation, context, options_.search_sigmas, options_.max_range_m);
-    const Eigen::Vector2d start =
-        BestGridNode([&](const Eigen::Vector2d& x) { return residuals(x).squaredNorm(); }, box,
-                     options_.start_grid_nodes);
-    const LeastSquaresResult solved = SolveLeastSquares2d(residuals, count, start);
-    if (!InBox(box, solved.position)) {
-      return CoarseFix(observation, context, options_,
-                       "the least-squares point of the circles lies outside the search area");
-    }
-    const std::optional<Eigen::Matrix2d> bread = InverseInformation(solved.jacobian);
-    if (!bread || !solved.position.allFinite()) {
-      return CoarseFix(observation, context, options_,
-                       "the circles leave a direction of the position unobservable");
-    }
-    const Eigen::MatrixXd whitened_difference = weight_sqrt.asDiagonal() * difference;
-    const Eigen::MatrixXd meat = solved.jacobian.transpose() * whitened_difference *
-                                 log_range_covariance * whitened_difference.transpose() *
-                                 solved.jacobian;
-    RadioFix fix;
-    fix.status = RadioStatus::kOk;
-    fix.position_in_enu = solved.position;
-    fix.covariance = *bread * meat * *bread * VarianceFactor(residuals(solved.position));
-    fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose()).eval();
-    fix.radius_m = CircularRadius(fix.covariance, options_.coverage);
-    fix.cells_used = m;
-    fix.circles = count;
-    fix.iterations = solved.iterations;
+    // f's noise is B e, e the log-range errors with covariance C = L L^T.
+    const Eigen::MatrixXd noise = weight_sqrt.asDiagonal() * difference *
+                                  Eigen::MatrixXd(log_range_covariance.llt().matrixL());
+    problem.whitened_noise = [&](const Eigen::Vector2d&) { return noise; };
+    problem.check = [&](const Eigen::Vector2d& x) {
+      return ScaleCheck(observation, context, log_range, log_range_covariance, x);
+    };
+    RadioFix fix = SolveAndMakeFix(problem, observation, context, options_);
+    if (fix.status == RadioStatus::kOk) fix.circles = count;
     return fix;
   }
 
@@ -141,8 +157,16 @@ ApolloniusCircle MakeApolloniusCircle(const Eigen::Vector2d& mast_i, double heig
   ApolloniusCircle circle;
   const double k2 = k * k;
   if (std::abs(k2 - 1.0) < 1e-12) {
+    // |x - c_i|^2 + h_i^2 = |x - c_j|^2 + h_j^2: the line normal to c_j - c_i
+    // through the midpoint moved by (h_j^2 - h_i^2) / (2 D) towards c_j.
     circle.is_line = true;
+    const Eigen::Vector2d along = mast_j - mast_i;
+    const double distance_m = along.norm();
     circle.center = 0.5 * (mast_i + mast_j);
+    if (distance_m > 0.0) {
+      circle.center += (height_j_m * height_j_m - height_i_m * height_i_m) /
+                       (2.0 * distance_m * distance_m) * along;
+    }
     return circle;
   }
   circle.center = (k2 * mast_j - mast_i) / (k2 - 1.0);

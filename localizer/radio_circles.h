@@ -14,9 +14,10 @@ namespace bimodal {
 // h the antenna heights above the phone: with h = 0 the paper's circle,
 // centre (k^2 c_j - c_i) / (k^2 - 1) and radius k D / |k^2 - 1|, D = |c_i -
 // c_j|; heights shift the radius (r^2 gains (h_i^2 - k^2 h_j^2) / (k^2 - 1)).
-// k = 1 with equal heights is the perpendicular bisector (is_line).
+// k = 1 is a line normal to c_j - c_i (is_line) through `center`: the
+// perpendicular bisector when the heights are equal.
 struct ApolloniusCircle {
-  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  // a point of the line when is_line
   double radius_m = 0.0;
   bool is_line = false;  // |k^2 - 1| too small: the bisector, no finite circle
   bool empty = false;    // heights make r^2 < 0: no point on the ground has ratio k

@@ -34,16 +34,11 @@ double NormalQuantile(double probability) {
   return 0.5 * (low + high);
 }
 
-// The horizontal range from the mast of `link` within which the phone is
-// with `coverage`: where the mean power is rss - z sigma, z the one-sided
-// quantile (the shadowing would have to be stronger than z sigma beyond it).
+// The range from the mast of `link` within which the phone is with
+// `coverage`: the one-sided quantile of the shadowing.
 double RangeBound(const RadioContext& context, const RadioLink& link, double coverage,
                   double max_range_m) {
-  const double weakest_dbm =
-      link.rss_dbm - NormalQuantile(coverage) * LinkSigmaDb(context, *link.cell);
-  return std::min(
-      context.model->HorizontalDistanceM(*link.cell, weakest_dbm, context.receiver_height_m),
-      max_range_m);
+  return RangeAtSigmas(context, link, NormalQuantile(coverage), max_range_m);
 }
 
 // An isotropic fix whose CircularRadius is `radius_m`.
@@ -55,6 +50,14 @@ RadioFix IsotropicFix(const Eigen::Vector2d& position, double radius_m, double c
   const double variance = radius_m * radius_m / (-2.0 * std::log1p(-coverage));
   fix.covariance = Eigen::Matrix2d::Identity() * variance;
   return fix;
+}
+
+// A baseline's answer does not change with the geometry, but it is no point
+// fix when the report cannot give one: it says so like the others.
+void MarkCoarse(const RadioObservation& observation, const RadioEstimatorOptions& options,
+                RadioFix& fix) {
+  fix.reason = WhyCoarse(observation, options);
+  if (!fix.reason.empty()) fix.status = RadioStatus::kCoarse;
 }
 
 class StrongestCellEstimator final : public RadioEstimator {
@@ -70,6 +73,7 @@ class StrongestCellEstimator final : public RadioEstimator {
         strongest.cell->position_in_enu,
         RangeBound(context, strongest, options_.coverage, options_.max_range_m), options_.coverage);
     fix.cells_used = 1;
+    MarkCoarse(observation, options_, fix);
     return fix;
   }
 
@@ -107,6 +111,7 @@ class CentroidEstimator final : public RadioEstimator {
     }
     RadioFix fix = IsotropicFix(centroid, radius_m, options_.coverage);
     fix.cells_used = static_cast<int>(observation.links.size());
+    MarkCoarse(observation, options_, fix);
     return fix;
   }
 
@@ -126,9 +131,9 @@ class MaximumLikelihoodEstimator final : public RadioEstimator {
       return CoarseFix(observation, context, options_, why);
     }
     const RssLikelihood likelihood(observation, context);
-    const GridPosterior posterior = ComputeGridPosterior(
-        likelihood, SearchBox(observation, context, options_.search_sigmas, options_.max_range_m),
-        options_);
+    const EnuBox box =
+        SearchBox(observation, context, options_.search_sigmas, options_.max_range_m);
+    const GridPosterior posterior = ComputeGridPosterior(likelihood, box, options_);
     // Refine the heaviest node; keep the refinement if it went uphill in
     // likelihood and stayed local (within two grid steps: where a model
     // hardly falls with distance, the likelihood of a weak cell can keep
@@ -141,6 +146,12 @@ class MaximumLikelihoodEstimator final : public RadioEstimator {
         (refined.position - posterior.mode).lpNorm<Eigen::Infinity>() <= 2.0 * posterior.step_m &&
         likelihood.LogLikelihood(refined.position) >= likelihood.LogLikelihood(estimate)) {
       estimate = refined.position;
+    }
+    // A maximum on the edge of the search area is the prior's, not the data's.
+    const Eigen::Vector2d margin = Eigen::Vector2d::Constant(2.0 * posterior.step_m);
+    if (!InBox(EnuBox{box.min + margin, box.max - margin}, estimate)) {
+      return CoarseFix(observation, context, options_,
+                       "the likelihood keeps rising towards the edge of the search area");
     }
     RadioFix fix = FixFromPosterior(posterior, estimate, options_.coverage);
     fix.status = RadioStatus::kOk;
@@ -192,6 +203,17 @@ RadioFix RadioEstimator::Estimate(const RadioObservation& observation,
   } else {
     fix = EstimateFromCells(observation, context);
   }
+  // The last line of defence: no NaN leaves an estimator (a model whose
+  // parameters overflow, say), only a failure that says so.
+  if (fix.status != RadioStatus::kFailed &&
+      !(fix.position_in_enu.allFinite() && fix.covariance.allFinite() &&
+        std::isfinite(fix.radius_m))) {
+    RadioFix failed;
+    failed.status = RadioStatus::kFailed;
+    failed.reason = "the model gave non-finite values for this report";
+    failed.cells_used = fix.cells_used;
+    fix = failed;
+  }
   fix.method = method();
   return fix;
 }
@@ -234,11 +256,12 @@ double CircularRadius(const Eigen::Matrix2d& covariance, double probability) {
 }
 
 void RadioEstimatorOptions::Check() const {
-  CheckOption(coverage > 0.0 && coverage < 1.0, "radio coverage must be in (0, 1)");
-  CheckOption(max_circles >= 0, "radio max_circles must be >= 0");
+  CheckOption(coverage > 0.0 && coverage < 1.0, "radio coverage (--coverage) must be in (0, 1)");
+  CheckOption(max_circles >= 0, "radio max_circles (--circles) must be >= 0");
   CheckOption(std::isfinite(search_sigmas) && search_sigmas > 0.0,
               "radio search_sigmas must be > 0");
-  CheckOption(std::isfinite(max_range_m) && max_range_m > 0.0, "radio max_range_m must be > 0");
+  CheckOption(std::isfinite(max_range_m) && max_range_m >= 100.0,
+              "radio max_range_m (--max-range) must be >= 100 m");
   CheckOption(grid_nodes >= 3 && grid_nodes <= 1001, "radio grid_nodes must be in [3, 1001]");
   CheckOption(max_grid_passes >= 1, "radio max_grid_passes must be >= 1");
   CheckOption(start_grid_nodes >= 2 && start_grid_nodes <= 1001,

@@ -42,50 +42,29 @@ class LeastSquaresEstimator final : public RadioEstimator {
     // W^-1 = Sigma_d = D L L^T D, so W^1/2 r = L^-1 D^-1 r.
     const Eigen::MatrixXd lower = likelihood.covariance().llt().matrixL();
     const Eigen::VectorXd scale = ranges.cwiseProduct(per_db);  // D at the measured ranges
-    const auto whiten = [&](const Eigen::MatrixXd& values) {
+    const auto whiten = [lower, scale](const Eigen::MatrixXd& values) {
       return Eigen::MatrixXd(
           lower.triangularView<Eigen::Lower>().solve(scale.cwiseInverse().asDiagonal() * values));
     };
-    const auto residuals = [&](const Eigen::Vector2d& x) {
+    LeastSquaresProblem problem;
+    problem.what = "ranges";
+    problem.num_residuals = m;
+    problem.residuals = [&](const Eigen::Vector2d& x) {
       Eigen::VectorXd r(m);
       for (int i = 0; i < m; ++i) {
         r(i) = LinkDistanceM(context, *observation.links[i].cell, x) - ranges(i);
       }
       return Eigen::VectorXd(whiten(r));
     };
-    const EnuBox box =
-        SearchBox(observation, context, options_.search_sigmas, options_.max_range_m);
-    const Eigen::Vector2d start =
-        BestGridNode([&](const Eigen::Vector2d& x) { return residuals(x).squaredNorm(); }, box,
-                     options_.start_grid_nodes);
-    const LeastSquaresResult solved = SolveLeastSquares2d(residuals, m, start);
-    if (!InBox(box, solved.position)) {
-      return CoarseFix(observation, context, options_,
-                       "the least-squares point of the ranges lies outside the search area");
-    }
-    const std::optional<Eigen::Matrix2d> bread = InverseInformation(solved.jacobian);
-    if (!bread || !solved.position.allFinite()) {
-      return CoarseFix(observation, context, options_,
-                       "the ranges leave a direction of the position unobservable");
-    }
     // The ranges' noise at the estimate, whitened like the residuals.
-    Eigen::VectorXd noise_scale(m);
-    for (int i = 0; i < m; ++i) {
-      noise_scale(i) =
-          LinkDistanceM(context, *observation.links[i].cell, solved.position) * per_db(i);
-    }
-    const Eigen::MatrixXd noise = whiten(noise_scale.asDiagonal() * lower);
-    const Eigen::Matrix2d meat =
-        solved.jacobian.transpose() * noise * noise.transpose() * solved.jacobian;
-    RadioFix fix;
-    fix.status = RadioStatus::kOk;
-    fix.position_in_enu = solved.position;
-    fix.covariance = *bread * meat * *bread * VarianceFactor(residuals(solved.position));
-    fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose()).eval();
-    fix.radius_m = CircularRadius(fix.covariance, options_.coverage);
-    fix.cells_used = m;
-    fix.iterations = solved.iterations;
-    return fix;
+    problem.whitened_noise = [&](const Eigen::Vector2d& x) {
+      Eigen::VectorXd noise_scale(m);
+      for (int i = 0; i < m; ++i) {
+        noise_scale(i) = LinkDistanceM(context, *observation.links[i].cell, x) * per_db(i);
+      }
+      return whiten(noise_scale.asDiagonal() * lower);
+    };
+    return SolveAndMakeFix(problem, observation, context, options_);
   }
 
  private:

@@ -71,7 +71,8 @@ Json RadioFixJson(const RadioFix& fix, const EnuFrame& frame) {
 Json RadioResultJson(const Report& report, const RadioObservation& observation,
                      const std::vector<RadioFix>& fixes, const EnuFrame& frame) {
   Json out;
-  out["report_id"] = report.report_id;
+  // A geolocation-API request has no id: nothing to echo.
+  if (!report.report_id.empty()) out["report_id"] = report.report_id;
   if (report.track_id) out["track_id"] = *report.track_id;
   if (report.time_s) out["time_s"] = *report.time_s;
   Json estimates = Json::array();

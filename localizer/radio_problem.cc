@@ -42,7 +42,15 @@ double LinkSigmaDb(const RadioContext& context, const RadioCell& cell) {
 double MedianRangeM(const RadioContext& context, const RadioCell& cell, double rss_dbm) {
   const double horizontal_m =
       context.model->HorizontalDistanceM(cell, rss_dbm, context.receiver_height_m);
-  return std::hypot(horizontal_m, cell.height_m - context.receiver_height_m);
+  return std::max(std::hypot(horizontal_m, cell.height_m - context.receiver_height_m), kMinRangeM);
+}
+
+double RangeAtSigmas(const RadioContext& context, const RadioLink& link, double sigmas,
+                     double max_range_m) {
+  const double weakest_dbm = link.rss_dbm - sigmas * LinkSigmaDb(context, *link.cell);
+  const double range_m =
+      context.model->HorizontalDistanceM(*link.cell, weakest_dbm, context.receiver_height_m);
+  return std::clamp(range_m, std::min(10.0, max_range_m), max_range_m);
 }
 
 double LinkDistanceM(const RadioContext& context, const RadioCell& cell,
@@ -60,10 +68,11 @@ double LocalExponent(const RadioContext& context, const RadioCell& cell, double 
         cell, cell.position_in_enu + Eigen::Vector2d(horizontal_m, 0.0), context.receiver_height_m);
   };
   const double factor = 1.05;
-  const double near_m = std::max(distance_m / factor, std::abs(height_m));
+  const double near_m = std::max({distance_m / factor, std::abs(height_m), kMinRangeM});
   const double far_m = std::max(distance_m * factor, near_m * factor);
   const double slope = (mean_at(near_m) - mean_at(far_m)) / (10.0 * std::log10(far_m / near_m));
-  return std::max(slope, 1.0);
+  // NaN (a model gone non-finite) is floored too.
+  return slope > 1.0 ? slope : 1.0;
 }
 
 RssLikelihood::RssLikelihood(const RadioObservation& observation, const RadioContext& context)
@@ -135,12 +144,8 @@ EnuBox SearchBox(const RadioObservation& observation, const RadioContext& contex
   EnuBox all{intersection.max, intersection.min};
   for (const RadioLink& link : observation.links) {
     const RadioCell& cell = *link.cell;
-    const double weakest_dbm = link.rss_dbm - sigmas * LinkSigmaDb(context, cell);
-    const double range_m =
-        std::min(context.model->HorizontalDistanceM(cell, weakest_dbm, context.receiver_height_m),
-                 max_range_m);
-    // At least 10 m, so that a phone at the mast still gets a box.
-    const Eigen::Vector2d reach = Eigen::Vector2d::Constant(std::max(range_m, 10.0));
+    const Eigen::Vector2d reach =
+        Eigen::Vector2d::Constant(RangeAtSigmas(context, link, sigmas, max_range_m));
     intersection.min = intersection.min.cwiseMax(cell.position_in_enu - reach);
     intersection.max = intersection.max.cwiseMin(cell.position_in_enu + reach);
     all.min = all.min.cwiseMin(cell.position_in_enu - reach);

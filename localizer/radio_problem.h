@@ -57,9 +57,21 @@ RadioObservation Observe(const Report& report, const CellIndex& index);
 // Sigma stays invertible (1 dB quantisation alone adds 0.29 dB).
 double LinkSigmaDb(const RadioContext& context, const RadioCell& cell);
 
+// The smallest range the estimators use (m): a power at or above the mean
+// at the foot of the mast puts the phone there, not at distance 0.
+inline constexpr double kMinRangeM = 1.0;
+
 // The 3D antenna-phone distance at which the mean power is `rss_dbm` (the
-// median range: shadowing is symmetric in dB), at least the height difference.
+// median range: shadowing is symmetric in dB), at least the height
+// difference and kMinRangeM.
 double MedianRangeM(const RadioContext& context, const RadioCell& cell, double rss_dbm);
+
+// The horizontal range from the mast of `link` at which the mean power is
+// the measured one weakened by `sigmas` shadowing sigmas: beyond it the
+// shadowing would have to be stronger than that. At least 10 m (a phone at
+// the mast still gets an area), at most `max_range_m`.
+double RangeAtSigmas(const RadioContext& context, const RadioLink& link, double sigmas,
+                     double max_range_m);
 
 // The local path-loss exponent -d mean / d (10 log10 d) at 3D distance
 // `distance_m` (n itself for the log-distance model beyond its clamp), floored

@@ -213,10 +213,20 @@ Eigen::Vector2d BestGridNode(const std::function<double(const Eigen::Vector2d&)>
   return best_node;
 }
 
-double VarianceFactor(const Eigen::VectorXd& whitened_residuals) {
-  const Eigen::Index n = whitened_residuals.size();
-  if (n <= 2) return 1.0;
-  return std::max(1.0, whitened_residuals.squaredNorm() / static_cast<double>(n - 2));
+double VarianceFactor(const Eigen::VectorXd& residuals, const Eigen::MatrixXd& noise_covariance) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(noise_covariance);
+  const Eigen::VectorXd& values = eigen.eigenvalues();
+  const double floor = 1e-9 * values.maxCoeff();
+  const Eigen::VectorXd projected = eigen.eigenvectors().transpose() * residuals;
+  double chi2 = 0.0;
+  int rank = 0;
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
+    if (!(values(i) > floor)) continue;
+    chi2 += projected(i) * projected(i) / values(i);
+    ++rank;
+  }
+  if (rank <= 2) return 1.0;
+  return std::max(1.0, chi2 / (rank - 2));
 }
 
 bool InBox(const EnuBox& box, const Eigen::Vector2d& position) {
@@ -229,6 +239,44 @@ std::optional<Eigen::Matrix2d> InverseInformation(const Eigen::MatrixXd& jacobia
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(information);
   if (!(eigen.eigenvalues()(0) > 1e-12 * eigen.eigenvalues()(1))) return std::nullopt;
   return Eigen::Matrix2d(information.inverse());
+}
+
+RadioFix SolveAndMakeFix(const LeastSquaresProblem& problem, const RadioObservation& observation,
+                         const RadioContext& context, const RadioEstimatorOptions& options) {
+  const EnuBox box = SearchBox(observation, context, options.search_sigmas, options.max_range_m);
+  const Eigen::Vector2d start =
+      BestGridNode([&](const Eigen::Vector2d& x) { return problem.residuals(x).squaredNorm(); },
+                   box, options.start_grid_nodes);
+  const LeastSquaresResult solved =
+      SolveLeastSquares2d(problem.residuals, problem.num_residuals, start);
+  const auto coarse = [&](const std::string& why) {
+    return CoarseFix(observation, context, options, why);
+  };
+  if (!solved.position.allFinite() || !InBox(box, solved.position)) {
+    return coarse("the least-squares point of the " + problem.what +
+                  " lies outside the search area");
+  }
+  if (problem.check) {
+    if (const std::string why = problem.check(solved.position); !why.empty()) return coarse(why);
+  }
+  const std::optional<Eigen::Matrix2d> bread = InverseInformation(solved.jacobian);
+  if (!bread)
+    return coarse("the " + problem.what + " leave a direction of the position unobservable");
+  const Eigen::MatrixXd noise = problem.whitened_noise(solved.position);
+  const Eigen::MatrixXd meat = solved.jacobian.transpose() * noise;
+  RadioFix fix;
+  fix.status = RadioStatus::kOk;
+  fix.position_in_enu = solved.position;
+  fix.covariance = *bread * (meat * meat.transpose()) * *bread *
+                   VarianceFactor(problem.residuals(solved.position), noise * noise.transpose());
+  fix.covariance = 0.5 * (fix.covariance + fix.covariance.transpose()).eval();
+  fix.radius_m = CircularRadius(fix.covariance, options.coverage);
+  if (!(fix.radius_m <= box.Size().norm())) {
+    return coarse("the uncertainty of the " + problem.what + "' point exceeds the search area");
+  }
+  fix.cells_used = static_cast<int>(observation.links.size());
+  fix.iterations = solved.iterations;
+  return fix;
 }
 
 }  // namespace bimodal

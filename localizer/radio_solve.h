@@ -66,18 +66,41 @@ LeastSquaresResult SolveLeastSquares2d(const Residuals2d& residuals, int num_res
 Eigen::Vector2d BestGridNode(const std::function<double(const Eigen::Vector2d&)>& cost,
                              const EnuBox& box, int nodes);
 
-// The a-posteriori variance factor of a least-squares fit, max(1, |r|^2 /
-// (n - 2)) for n whitened residuals at the solution (1 when n <= 2): a fit
-// worse than its weights promise (a model that does not hold: strong cells
-// heard because their shadowing was strong, quantisation, saturation)
-// widens its covariance; a better one does not shrink it.
-double VarianceFactor(const Eigen::VectorXd& whitened_residuals);
+// The a-posteriori variance factor of a least-squares fit: max(1, r^T Q^+ r
+// / (rank Q - 2)) for the residuals r at the solution and Q the covariance of
+// their noise (pseudo-inverse: the circles' residuals are differences of
+// m ranges, rank m - 1); 1 without degrees of freedom. A fit worse than its
+// model promises (strong cells heard because their shadowing was strong,
+// quantisation, saturation) widens its covariance; a better one does not
+// shrink it.
+double VarianceFactor(const Eigen::VectorXd& residuals, const Eigen::MatrixXd& noise_covariance);
 
 // Whether `position` lies in `box` (the search area, the estimators' prior).
 bool InBox(const EnuBox& box, const Eigen::Vector2d& position);
 
 // (J^T J)^-1 for whitened residuals; nullopt when singular or not finite.
 std::optional<Eigen::Matrix2d> InverseInformation(const Eigen::MatrixXd& jacobian);
+
+// A least-squares estimator (wnls, circles) as SolveAndMakeFix takes it.
+struct LeastSquaresProblem {
+  Residuals2d residuals;  // whitened by the estimator's weights
+  int num_residuals = 0;
+  // N(x) with Cov(whitened residuals' noise) = N N^T at the solution x: the
+  // sandwich's meat when the weights are not the noise's inverse covariance.
+  std::function<Eigen::MatrixXd(const Eigen::Vector2d&)> whitened_noise;
+  // A reason why the point at x is not to be trusted, or empty.
+  std::function<std::string(const Eigen::Vector2d&)> check;
+  std::string what;  // "ranges" or "circles", for the reasons
+};
+
+// Solves `problem` from the best node of a grid over the search area and
+// makes the fix: the covariance is the sandwich (J^T J)^-1 J^T N N^T J
+// (J^T J)^-1 times the a-posteriori variance factor. The fix is the coarse
+// posterior instead (with the reason) when the point leaves the search area,
+// fails `check`, leaves a direction unobservable, or its radius exceeds the
+// search area's diagonal (the fit knows less than the prior).
+RadioFix SolveAndMakeFix(const LeastSquaresProblem& problem, const RadioObservation& observation,
+                         const RadioContext& context, const RadioEstimatorOptions& options);
 
 // The estimators of radio_least_squares.cc and radio_circles.cc (for
 // MakeRadioEstimator).

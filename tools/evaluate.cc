@@ -1,6 +1,6 @@
 // evaluate: scores localization results against ground truth: per method, the
 // number of reports, how many were placed, coarse or failed, the median, 67th
-// and 95th percentile and RMS horizontal error, the mean reported radius, and
+// and 95th percentile and RMS horizontal error, the median reported radius, and
 // the coverage (the share of placed reports whose error is at most their
 // reported radius, which should be near the radius's 95%).
 #include <iostream>
@@ -61,18 +61,23 @@ int Main(int argc, char** argv) {
     }
     nlohmann::ordered_json out = nlohmann::ordered_json::array();
     for (const auto& [name, s] : summaries) {
-      out.push_back({{"method", name},
-                     {"n", s.reports},
-                     {"placed", s.placed},
-                     {"coarse", s.coarse},
-                     {"failed", s.failed},
-                     {"median_m", s.median_m},
-                     {"p67_m", s.p67_m},
-                     {"p95_m", s.p95_m},
-                     {"rmse_m", s.rmse_m},
-                     {"median_accuracy_m", s.median_accuracy_m},
-                     {"coverage", s.coverage},
-                     {"truth_without_result", missing}});
+      nlohmann::ordered_json row = {{"method", name},
+                                    {"n", s.reports},
+                                    {"placed", s.placed},
+                                    {"coarse", s.coarse},
+                                    {"failed", s.failed}};
+      // null, not 0, for a method that placed nothing.
+      const auto statistic = [&](double value) {
+        return s.placed > 0 ? nlohmann::ordered_json(value) : nlohmann::ordered_json();
+      };
+      row["median_m"] = statistic(s.median_m);
+      row["p67_m"] = statistic(s.p67_m);
+      row["p95_m"] = statistic(s.p95_m);
+      row["rmse_m"] = statistic(s.rmse_m);
+      row["median_accuracy_m"] = statistic(s.median_accuracy_m);
+      row["coverage"] = statistic(s.coverage);
+      row["truth_without_result"] = missing;
+      out.push_back(std::move(row));
     }
     std::cout << out.dump(2) << "\n";
     return static_cast<int>(kExitSuccess);

@@ -50,12 +50,13 @@ double HataReceiverCorrectionDb(double frequency_mhz, double receiver_height_m, 
 // ---------------------------------------------------------------- COST-231 Hata
 
 void Cost231HataOptions::Check() const {
-  CheckOption(std::isfinite(eirp_dbm), "Cost231HataOptions.eirp_dbm must be finite");
+  CheckOption(std::abs(eirp_dbm) <= kMaxAbsPowerDbm,
+              "Cost231HataOptions.eirp_dbm must be in [-200, 200] dBm");
   CheckOption(std::isfinite(frequency_mhz) && frequency_mhz > 0.0 &&
                   frequency_mhz <= Cost231HataModel::kMaxFrequencyMhz,
               "Cost231HataOptions.frequency_mhz must be finite and in (0, 6000]");
-  CheckOption(std::isfinite(shadowing_sigma_db) && shadowing_sigma_db >= 0.0,
-              "Cost231HataOptions.shadowing_sigma_db must be finite and >= 0");
+  CheckOption(shadowing_sigma_db >= 0.0 && shadowing_sigma_db <= kMaxShadowingSigmaDb,
+              "Cost231HataOptions.shadowing_sigma_db must be in [0, 30] dB");
   CheckOption(std::isfinite(min_distance_m) && min_distance_m > 0.0,
               "Cost231HataOptions.min_distance_m must be finite and > 0");
 }
@@ -126,13 +127,14 @@ void Tr38901Options::Check() const {
               "Tr38901Options.scenario must be kUma or kUmi");
   CheckOption(condition == LineOfSight::kLos || condition == LineOfSight::kNlos,
               "Tr38901Options.condition must be kLos or kNlos");
-  CheckOption(std::isfinite(eirp_dbm), "Tr38901Options.eirp_dbm must be finite");
+  CheckOption(std::abs(eirp_dbm) <= kMaxAbsPowerDbm,
+              "Tr38901Options.eirp_dbm must be in [-200, 200] dBm");
   CheckOption(std::isfinite(frequency_mhz) && frequency_mhz >= Tr38901Model::kMinFrequencyMhz &&
                   frequency_mhz <= Tr38901Model::kMaxFrequencyMhz,
               "Tr38901Options.frequency_mhz must be in [500, 100000] (0.5-100 GHz)");
   CheckOption(!shadowing_sigma_db.has_value() ||
-                  (std::isfinite(*shadowing_sigma_db) && *shadowing_sigma_db >= 0.0),
-              "Tr38901Options.shadowing_sigma_db must be finite and >= 0 when set");
+                  (*shadowing_sigma_db >= 0.0 && *shadowing_sigma_db <= kMaxShadowingSigmaDb),
+              "Tr38901Options.shadowing_sigma_db must be in [0, 30] dB when set");
 }
 
 Tr38901Model::Tr38901Model(const Tr38901Options& options) : options_(options) { options_.Check(); }

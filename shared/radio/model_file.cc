@@ -9,6 +9,7 @@
 
 #include "shared/util/error.h"
 #include "shared/util/file.h"
+#include "shared/util/numbers.h"
 
 namespace bimodal {
 namespace {
@@ -159,17 +160,20 @@ CellModelOverride ReadCell(const ModelReader& reader, const Json& cell, const st
   values.shadowing_sigma_db = reader.Number(cell, path, "shadowing_sigma_db");
   values.eirp_dbm = reader.Number(cell, path, "eirp_dbm");
   values.frequency_mhz = reader.Number(cell, path, "frequency_mhz");
-  const auto positive = [&](const std::optional<double>& value, const char* key) {
-    if (value && !(*value > 0.0)) reader.Fail(ModelReader::Join(path, key), "must be > 0");
+  const auto within = [&](const std::optional<double>& value, const char* key, double low,
+                          double high) {
+    if (value && !(*value >= low && *value <= high)) {
+      reader.Fail(ModelReader::Join(path, key),
+                  "must be in [" + FormatShortest(low) + ", " + FormatShortest(high) + "]");
+    }
   };
-  positive(values.path_loss_exponent, "path_loss_exponent");
-  positive(values.frequency_mhz, "frequency_mhz");
-  if (values.height_m && *values.height_m < 0.0) {
-    reader.Fail(ModelReader::Join(path, "height_m"), "must be >= 0");
-  }
-  if (values.shadowing_sigma_db && *values.shadowing_sigma_db < 0.0) {
-    reader.Fail(ModelReader::Join(path, "shadowing_sigma_db"), "must be >= 0");
-  }
+  within(values.height_m, "height_m", 0.0, 1000.0);
+  within(values.ref_power_dbm, "ref_power_dbm", -kMaxAbsPowerDbm, kMaxAbsPowerDbm);
+  within(values.path_loss_exponent, "path_loss_exponent", kMinPathLossExponent,
+         kMaxPathLossExponent);
+  within(values.shadowing_sigma_db, "shadowing_sigma_db", 0.0, kMaxShadowingSigmaDb);
+  within(values.eirp_dbm, "eirp_dbm", -kMaxAbsPowerDbm, kMaxAbsPowerDbm);
+  within(values.frequency_mhz, "frequency_mhz", 1.0, 100000.0);
   return values;
 }
 
@@ -257,7 +261,7 @@ RadioModelSpec ParseRadioModel(const std::string& json_text, const std::string& 
   const std::optional<double> version = reader.Number(root, "", "version");
   if (!version) reader.Fail("version", "missing");
   if (*version != kVersion) {
-    reader.Fail("version", "format version " + std::to_string(static_cast<int64_t>(*version)) +
+    reader.Fail("version", "format version " + FormatShortest(*version) +
                                " is not supported (this build reads version " +
                                std::to_string(kVersion) + ")");
   }
@@ -274,7 +278,13 @@ RadioModelSpec ParseRadioModel(const std::string& json_text, const std::string& 
     ReadParameters(reader, *it, spec);
   }
   Set(reader.Number(root, "", "shadowing_correlation"), spec.shadowing_correlation);
+  if (!(spec.shadowing_correlation >= 0.0 && spec.shadowing_correlation < 1.0)) {
+    reader.Fail("shadowing_correlation", "must be in [0, 1)");
+  }
   Set(reader.Number(root, "", "receiver_height_m"), spec.receiver_height_m);
+  if (!(spec.receiver_height_m >= 0.0 && spec.receiver_height_m <= 1000.0)) {
+    reader.Fail("receiver_height_m", "must be in [0, 1000]");
+  }
   if (const auto it = root.find("cells"); it != root.end()) {
     reader.ExpectObject(*it, "cells");
     for (const auto& [cell_id, cell] : it->items()) {

@@ -21,8 +21,10 @@
 //   3gpp-38.901-*:   condition ("los" or "nlos"), eirp_dbm, frequency_mhz,
 //                    shadowing_sigma_db (absent: the table's sigma_SF)
 // Per cell: height_m, ref_power_dbm, path_loss_exponent, shadowing_sigma_db,
-// eirp_dbm, frequency_mhz; these override the cells table. An unknown key
-// anywhere is refused, so that a misspelt parameter is not silently ignored.
+// eirp_dbm, frequency_mhz; these override the cells table (a value the
+// model does not use, e.g. ref_power_dbm under cost231-hata, has no effect).
+// An unknown key anywhere is refused, so that a misspelt parameter is not
+// silently ignored; values out of their plausible range (propagation.h) too.
 #pragma once
 
 #include <map>

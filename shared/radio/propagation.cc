@@ -31,11 +31,13 @@ double InvertMeanRss(const PropagationModel& model, const RadioCell& cell, doubl
 }
 
 void LogDistanceOptions::Check() const {
-  CheckOption(std::isfinite(ref_power_dbm), "LogDistanceOptions.ref_power_dbm must be finite");
-  CheckOption(std::isfinite(path_loss_exponent) && path_loss_exponent > 0.0,
-              "LogDistanceOptions.path_loss_exponent must be finite and > 0");
-  CheckOption(std::isfinite(shadowing_sigma_db) && shadowing_sigma_db >= 0.0,
-              "LogDistanceOptions.shadowing_sigma_db must be finite and >= 0");
+  CheckOption(std::abs(ref_power_dbm) <= kMaxAbsPowerDbm,
+              "LogDistanceOptions.ref_power_dbm must be in [-200, 200] dBm");
+  CheckOption(
+      path_loss_exponent >= kMinPathLossExponent && path_loss_exponent <= kMaxPathLossExponent,
+      "LogDistanceOptions.path_loss_exponent must be in [0.1, 10]");
+  CheckOption(shadowing_sigma_db >= 0.0 && shadowing_sigma_db <= kMaxShadowingSigmaDb,
+              "LogDistanceOptions.shadowing_sigma_db must be in [0, 30] dB");
   CheckOption(std::isfinite(min_distance_m) && min_distance_m > 0.0,
               "LogDistanceOptions.min_distance_m must be finite and > 0");
 }

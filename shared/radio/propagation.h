@@ -17,6 +17,13 @@
 
 namespace bimodal {
 
+// Plausible model parameters: beyond these a value is a unit or sign
+// mistake, and would overflow the models (10^(P0 / 10 n) with n -> 0).
+inline constexpr double kMaxAbsPowerDbm = 200.0;  // P0 at 1 m, EIRP
+inline constexpr double kMinPathLossExponent = 0.1;
+inline constexpr double kMaxPathLossExponent = 10.0;
+inline constexpr double kMaxShadowingSigmaDb = 30.0;
+
 // A phone held in the hand (3GPP TR 38.901 takes 1.5 m for outdoor users).
 inline constexpr double kDefaultReceiverHeightM = 1.5;
 

@@ -119,6 +119,31 @@ TEST(RadioCommandTest, CellsAtOneSpotGiveACoarseAnswerNotANan) {
   EXPECT_THAT(run.out, ::testing::Not(HasSubstr("nan")));
 }
 
+// Masts at the phone's height and powers above the model's mean at 1 m:
+// ranges at their floor, no solver failure on stderr, no NaN.
+TEST(RadioCommandTest, PowersAboveTheModelsMaximumStayFiniteAndQuiet) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.File("cells.csv"),
+                         "cell_id,lat,lon,height_m\na,31.2950,121.2050,1.5\n"
+                         "b,31.2950,121.2150,1.5\nc,31.2860,121.2050,1.5\n");
+  testing::WriteTextFile(dir.File("reports.csv"),
+                         "report_id,cell_id,rss_dbm\nr,a,-40\nr,b,-41\nr,c,-45\n");
+  testing::WriteTextFile(dir.File("model.json"),
+                         R"({"format": "bimodal-radio-model", "version": 1,
+                             "model": "log-distance", "parameters": {"ref_power_dbm": -51}})");
+  const auto run =
+      RunProjectCommand("localizer", "radio -q --cells " + dir.File("cells.csv") + " --reports " +
+                                         dir.File("reports.csv") + " --model " +
+                                         dir.File("model.json") + " --methods all");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.err, "");
+  EXPECT_THAT(run.out, ::testing::Not(HasSubstr("null")));
+  for (const nlohmann::json& estimate : nlohmann::json::parse(run.out)["estimates"]) {
+    ASSERT_TRUE(estimate.contains("accuracy")) << estimate.dump();
+    EXPECT_GE(estimate["accuracy"].get<double>(), 1.0) << estimate.dump();
+  }
+}
+
 TEST(RadioCommandTest, RefusesBadInputAndKeepsTheOutput) {
   testing::TempDir dir;
   testing::WriteTextFile(dir.File("cells.csv"), kCells);
@@ -234,6 +259,23 @@ TEST(RadioCommandTest, CalibrateAndEvaluateRoundTrip) {
   EXPECT_LT(table[0]["p95_m"].get<double>(), 5.0);
   EXPECT_EQ(table[1]["method"], "centroid");
   EXPECT_GT(table[1]["median_m"].get<double>(), table[0]["median_m"].get<double>());
+  // A report with two result lines is refused; a method that placed nothing
+  // has no statistics (null), not zeros.
+  testing::WriteTextFile(dir.File("twice.jsonl"), ReadFileToString(dir.File("results.jsonl")) +
+                                                      ReadFileToString(dir.File("results.jsonl")));
+  const auto twice = RunProjectCommand(
+      "evaluate", "--results " + dir.File("twice.jsonl") + " --truth " + dir.File("truth.csv"));
+  EXPECT_EQ(twice.exit_code, 3);
+  EXPECT_THAT(twice.err, HasSubstr("twice.jsonl:13: field 'report_id'"));
+  testing::WriteTextFile(dir.File("failed.jsonl"),
+                         R"({"report_id": "r0", "status": "failed", "reason": "x"})"
+                         "\n");
+  const auto failed = RunProjectCommand("evaluate", "--json --results " + dir.File("failed.jsonl") +
+                                                        " --truth " + dir.File("truth.csv"));
+  ASSERT_EQ(failed.exit_code, 0) << failed.err;
+  const nlohmann::json none = nlohmann::json::parse(failed.out);
+  EXPECT_EQ(none[0]["failed"], 1);
+  EXPECT_TRUE(none[0]["median_m"].is_null());
   // Truth that is not CSV of the right shape: named by line and field.
   testing::WriteTextFile(dir.File("bad_truth.csv"), "report_id,lat,lon\nr0,95,121\n");
   const auto bad = RunProjectCommand("evaluate", "--results " + dir.File("results.jsonl") +

@@ -140,6 +140,13 @@ TEST(ApolloniusCircle, WithAntennaHeightsHoldsTheRatioOf3dDistances) {
       EXPECT_NEAR(std::hypot((x - c1).norm(), h1) / std::hypot((x - c2).norm(), h2), k, 1e-9);
     }
   }
+  // k = 1: a line normal to c2 - c1 through `center`, shifted by the heights.
+  const ApolloniusCircle line = MakeApolloniusCircle(c1, h1, c2, h2, 1.0);
+  ASSERT_TRUE(line.is_line);
+  for (const double t : {-500.0, 0.0, 300.0}) {
+    const Eigen::Vector2d x = line.center + Eigen::Vector2d(0.0, t);
+    EXPECT_NEAR(std::hypot((x - c1).norm(), h1), std::hypot((x - c2).norm(), h2), 1e-9);
+  }
 }
 
 // Eq. 6: log10 k = (A1 - A2) / (10 n) + N(0, 2 sigma^2 (1 - rho) / (100 n^2)),
@@ -148,26 +155,36 @@ TEST(ApolloniusCircle, WithAntennaHeightsHoldsTheRatioOf3dDistances) {
 TEST(LogRatioVariance, MatchesEquation6ByMonteCarlo) {
   Random random = testing::TestRandom();
   const double n = 3.5;
+  // Two masts 30 m up, a phone 300 m from one and 600 m from the other: the
+  // powers drawn through the model, k estimated the way the circles
+  // estimator does (median ranges from the model's inverse).
+  std::vector<RadioCell> cells = HexagonCells();
+  cells.resize(2);
+  cells[1].position_in_enu = Eigen::Vector2d(900.0, 0.0);
+  const Eigen::Vector2d phone(300.0, 0.0);
   for (const auto& [sigma, rho] : {std::pair{4.0, 0.0}, {8.3, 0.5}, {2.2, 0.8}}) {
+    const ReportDrawer drawer(cells, sigma, rho);
     const double expected = 2.0 * sigma * sigma * (1.0 - rho) / (100.0 * n * n);
     EXPECT_NEAR(LogRatioVariance(sigma, sigma, n, n, rho), expected, 1e-15);
+    const double true_log_k = std::log10(LinkDistanceM(drawer.context(), cells[0], phone) /
+                                         LinkDistanceM(drawer.context(), cells[1], phone));
     const int draws = 40000;
     double sum = 0.0;
     double squares = 0.0;
     for (int i = 0; i < draws; ++i) {
-      const double common = random.Normal(0.0, 1.0);
-      const double x1 =
-          sigma * (std::sqrt(rho) * common + std::sqrt(1 - rho) * random.Normal(0, 1));
-      const double x2 =
-          sigma * (std::sqrt(rho) * common + std::sqrt(1 - rho) * random.Normal(0, 1));
-      // Attenuations A_i = A0 + 10 n log10 d_i + X_i with d1 / d2 = 2.
-      const double log_k_estimate = (10 * n * std::log10(2.0) + x1 - x2) / (10.0 * n);
-      sum += log_k_estimate;
-      squares += log_k_estimate * log_k_estimate;
+      const RadioObservation observation = drawer.Draw(phone, random);
+      double range[2];
+      for (const RadioLink& link : observation.links) {
+        range[link.cell == &drawer.cells()[0] ? 0 : 1] =
+            MedianRangeM(drawer.context(), *link.cell, link.rss_dbm);
+      }
+      const double log_k = std::log10(range[0] / range[1]);
+      sum += log_k;
+      squares += log_k * log_k;
     }
     const double mean = sum / draws;
     const double variance = squares / draws - mean * mean;
-    EXPECT_NEAR(mean, std::log10(2.0), 4 * std::sqrt(expected / draws));
+    EXPECT_NEAR(mean, true_log_k, 4 * std::sqrt(expected / draws));
     EXPECT_NEAR(variance / expected, 1.0, 0.05) << "sigma " << sigma << " rho " << rho;
   }
 }
@@ -304,9 +321,9 @@ TEST(RadioEstimators, RadiusCoversTheTruth95PercentOfTheTime) {
     const Trials trials = RunTrials(*estimator, drawer, positions, random, 7);
     std::printf("%-9s coverage %.3f, RMSE %.1f m\n", std::string(RadioMethodName(method)).c_str(),
                 trials.coverage, trials.rmse_m);
-    // The paper's circles are reported, not bounded: pairwise ratios lose the
-    // absolute scale, so far from all cells the cost flattens and some
-    // reports converge there, outside what a local covariance describes.
+    // The paper's circles are reported, not bounded: they cover 85% here
+    // (their first-order covariance misses how far from linear the ratios
+    // are), short of the 90%.
     if (method == RadioMethod::kCircles) continue;
     EXPECT_GE(trials.coverage, 0.90) << RadioMethodName(method);
     EXPECT_LE(trials.coverage, 0.98) << RadioMethodName(method);
@@ -319,7 +336,8 @@ TEST(RadioEstimators, OneOrTwoCellsGiveAnHonestCoarseAnswer) {
   Random random = testing::TestRandom();
   for (size_t cells : {1u, 2u}) {
     for (RadioMethod method :
-         {RadioMethod::kMaximumLikelihood, RadioMethod::kLeastSquares, RadioMethod::kCircles}) {
+         {RadioMethod::kMaximumLikelihood, RadioMethod::kLeastSquares, RadioMethod::kCircles,
+          RadioMethod::kStrongestCell, RadioMethod::kCentroid}) {
       const auto estimator = MakeRadioEstimator(method, RadioEstimatorOptions());
       int covered = 0;
       const int trials = 200;
@@ -334,6 +352,11 @@ TEST(RadioEstimators, OneOrTwoCellsGiveAnHonestCoarseAnswer) {
         ASSERT_TRUE(std::isfinite(fix.radius_m));
         if ((fix.position_in_enu - position).norm() <= fix.radius_m) ++covered;
       }
+      std::printf("%zu cells, %-9s coverage %.3f\n", cells,
+                  std::string(RadioMethodName(method)).c_str(), covered / double(trials));
+      // The baselines' range bound holds for a cell drawn at random, not for
+      // the strongest of seven (its shadowing is biased strong): printed only.
+      if (method == RadioMethod::kStrongestCell || method == RadioMethod::kCentroid) continue;
       EXPECT_GE(covered, 0.9 * trials) << cells << " cells, " << RadioMethodName(method);
     }
   }
@@ -354,10 +377,8 @@ TEST(RadioEstimators, CellsAtOneSpotOrOnOneLineAreCoarse) {
                                ->Estimate(drawer.Draw({300.0, 200.0}, random), drawer.context());
       EXPECT_TRUE(fix.position_in_enu.allFinite()) << RadioMethodName(method);
       EXPECT_TRUE(std::isfinite(fix.radius_m) && fix.radius_m > 0.0) << RadioMethodName(method);
-      if (method != RadioMethod::kStrongestCell && method != RadioMethod::kCentroid) {
-        EXPECT_EQ(fix.status, RadioStatus::kCoarse) << RadioMethodName(method);
-        EXPECT_NE(fix.reason.find(text), std::string::npos) << fix.reason;
-      }
+      EXPECT_EQ(fix.status, RadioStatus::kCoarse) << RadioMethodName(method);
+      EXPECT_NE(fix.reason.find(text), std::string::npos) << fix.reason;
     }
   }
 }

@@ -67,6 +67,11 @@ TEST(RadioRealdataTest, JiadingWithAPooledLogDistanceFit) {
       ASSERT_NE(fix.status, RadioStatus::kFailed) << report.report_id << ": " << fix.reason;
       ASSERT_TRUE(fix.position_in_enu.allFinite()) << report.report_id;
       ASSERT_TRUE(std::isfinite(fix.radius_m) && fix.radius_m > 0.0) << report.report_id;
+      // A point fix knows more than its search area (at most 2 x 35 km wide).
+      if (fix.status == RadioStatus::kOk) {
+        EXPECT_LT(fix.radius_m, 2.0 * std::sqrt(2.0) * RadioEstimatorOptions().max_range_m)
+            << RadioMethodName(method) << " " << report.report_id;
+      }
       ScoredEstimate estimate;
       estimate.report_id = report.report_id;
       estimate.method = std::string(RadioMethodName(method));

@@ -81,12 +81,15 @@ BENCHMARK_CAPTURE(BM_RadioEstimate, ml, RadioMethod::kMaximumLikelihood);
 BENCHMARK_CAPTURE(BM_RadioEstimate, wnls, RadioMethod::kLeastSquares);
 BENCHMARK_CAPTURE(BM_RadioEstimate, circles, RadioMethod::kCircles);
 
-// One report's log-likelihood at 1,000 positions on a 40 m grid.
+// One report's log-likelihood at 1,000 positions on a 40 m x 25 m grid.
 void BM_RssLikelihood1000(benchmark::State& state) {
   const Problems& problems = GetProblems();
   std::vector<Eigen::Vector2d> positions;
-  for (int i = 0; i < 1000; ++i)
-    positions.emplace_back(-500.0 + 40.0 * (i % 25), -500.0 + 25.0 * (i / 25));
+  for (int row = 0; row < 40; ++row) {
+    for (int column = 0; column < 25; ++column) {
+      positions.emplace_back(-500.0 + 40.0 * column, -500.0 + 25.0 * row);
+    }
+  }
   size_t next = 0;
   for (auto _ : state) {
     const RssLikelihood likelihood(problems.observations[next], problems.context);

@@ -102,6 +102,7 @@ std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
   std::ifstream in(results_path);
   if (!in) throw IoError(results_path, "cannot open");
   std::vector<ScoredEstimate> estimates;
+  std::unordered_map<std::string, int64_t> seen;  // report_id -> first line
   int64_t skipped = 0;
   std::string text;
   for (int64_t line = 1; std::getline(in, text); ++line) {
@@ -115,6 +116,12 @@ std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
     const auto id = result.find("report_id");
     if (!result.is_object() || id == result.end() || !id->is_string()) {
       throw InputError(results_path, line, "report_id", "missing or not a string");
+    }
+    const auto [first, inserted] = seen.emplace(id->get<std::string>(), line);
+    if (!inserted) {
+      throw InputError(results_path, line, "report_id",
+                       "report '" + first->first + "' has a result on line " +
+                           std::to_string(first->second) + " already");
     }
     const auto found = truth_by_id.find(id->get<std::string>());
     if (found == truth_by_id.end()) {
@@ -167,12 +174,17 @@ std::string SummaryTable(const std::vector<std::pair<std::string, ErrorSummary>>
                 "radius_m", "coverage");
   out += row;
   for (const auto& [method, s] : summaries) {
-    std::snprintf(row, sizeof(row),
-                  "%-10s %7lld %7lld %7lld %7lld %10.1f %10.1f %10.1f %10.1f %10.1f %8.3f\n",
-                  method.c_str(), static_cast<long long>(s.reports),
-                  static_cast<long long>(s.placed), static_cast<long long>(s.coarse),
-                  static_cast<long long>(s.failed), s.median_m, s.p67_m, s.p95_m, s.rmse_m,
-                  s.median_accuracy_m, s.coverage);
+    std::snprintf(row, sizeof(row), "%-10s %7lld %7lld %7lld %7lld", method.c_str(),
+                  static_cast<long long>(s.reports), static_cast<long long>(s.placed),
+                  static_cast<long long>(s.coarse), static_cast<long long>(s.failed));
+    out += row;
+    if (s.placed == 0) {  // no statistics: not zeros, which would read as perfect
+      std::snprintf(row, sizeof(row), " %10s %10s %10s %10s %10s %8s\n", "-", "-", "-", "-", "-",
+                    "-");
+    } else {
+      std::snprintf(row, sizeof(row), " %10.1f %10.1f %10.1f %10.1f %10.1f %8.3f\n", s.median_m,
+                    s.p67_m, s.p95_m, s.rmse_m, s.median_accuracy_m, s.coverage);
+    }
     out += row;
   }
   return out;

@@ -46,8 +46,9 @@ ErrorSummary Summarize(const std::vector<ScoredEstimate>& estimates);
 // Reads JSON Lines results (FORMATS.md, "Localization result"; the radio
 // command's "estimates" array, else the top-level fix under `default_method`)
 // and scores each estimate against `truth` by report_id. Results without a
-// truth are counted in `without_truth` and skipped. Throws InputError naming
-// the line and field, IoError if unreadable.
+// truth are counted in `without_truth` and skipped; a report with two result
+// lines is refused. Throws InputError naming the line and field, IoError if
+// unreadable.
 std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
                                          const std::vector<TruthRecord>& truth,
                                          const std::string& default_method,
@@ -57,7 +58,8 @@ std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
 std::vector<std::pair<std::string, ErrorSummary>> SummarizeByMethod(
     const std::vector<ScoredEstimate>& estimates);
 
-// A fixed-width table of the summaries (one row per method).
+// A fixed-width table of the summaries (one row per method; "-" for the
+// statistics of a method that placed nothing).
 std::string SummaryTable(const std::vector<std::pair<std::string, ErrorSummary>>& summaries);
 
 }  // namespace bimodal

@@ -454,15 +454,21 @@ class Simulator {
     const RadioSimOptions& radio = options_.radio;
     RadioModelSpec spec;
     spec.kind = PropagationKind::kLogDistance;
-    spec.log_distance.shadowing_sigma_db = radio.shadowing_sigma_db;
-    spec.shadowing_correlation = radio.shadowing_correlation;
+    // Per-report fading adds to each cell's own variance: sigma^2 + f^2, and
+    // the correlated part rho sigma^2 stays, so rho' = rho sigma^2 / (sigma^2 + f^2).
+    const double shadowing = radio.shadowing_sigma_db * radio.shadowing_sigma_db;
+    const double total = shadowing + radio.fading_sigma_db * radio.fading_sigma_db;
+    spec.log_distance.shadowing_sigma_db = std::sqrt(total);
+    spec.shadowing_correlation =
+        total > 0.0 ? radio.shadowing_correlation * shadowing / total : 0.0;
     spec.receiver_height_m = radio.receiver_height_m;
     spec.source =
-        "simulate: the model the reports were drawn with (P0 and n per cell in cells.csv); "
-        "also fading " +
-        Text(radio.fading_sigma_db) + " dB, quantisation " + Text(radio.quantization_step_db) +
-        " dB, sensitivity " + Text(radio.sensitivity_dbm) + " dBm, saturation " +
-        Text(radio.saturation_dbm) + " dBm, shadowing decorrelation " +
+        "simulate: the model the reports were drawn with (P0 and n per cell in cells.csv; "
+        "sigma and rho include the fading): shadowing sigma " +
+        Text(radio.shadowing_sigma_db) + " dB, rho " + Text(radio.shadowing_correlation) +
+        ", fading " + Text(radio.fading_sigma_db) + " dB, quantisation " +
+        Text(radio.quantization_step_db) + " dB, sensitivity " + Text(radio.sensitivity_dbm) +
+        " dBm, saturation " + Text(radio.saturation_dbm) + " dBm, shadowing decorrelation " +
         Text(radio.decorrelation_distance_m) + " m";
     WriteFileAtomically(out_.Path("truth/radio-model.json"), RadioModelJson(spec));
   }

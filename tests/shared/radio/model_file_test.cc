@@ -82,13 +82,19 @@ TEST(RadioModelFile, RefusesBadFilesNamingTheField) {
             head + R"("model": "log-distance", "cells": {"a": {"path_loss_exponent": -1}}})",
             "m.json");
       },
-      "m.json", 0, "cells.a.path_loss_exponent", "> 0");
+      "m.json", 0, "cells.a.path_loss_exponent", "must be in [0.1, 10]");
   ExpectInputError(
       [&] {
         ParseRadioModel(head + R"("model": "log-distance", "shadowing_correlation": 1.0})",
                         "m.json");
       },
-      "m.json", 0, "parameters", "shadowing_correlation");
+      "m.json", 0, "shadowing_correlation", "[0, 1)");
+  ExpectInputError(
+      [&] {
+        ParseRadioModel(R"({"format": "bimodal-radio-model", "version": 1.5, "model": "x"})",
+                        "m.json");
+      },
+      "m.json", 0, "version", "format version 1.5 is not supported");
   ExpectInputError(
       [&] {
         ParseRadioModel(
