@@ -78,23 +78,20 @@ std::string ScaleCheck(const RadioObservation& observation, const RadioContext& 
   return text;
 }
 
-class CirclesEstimator final : public RadioEstimator {
+class CirclesEstimator final : public ModelBasedEstimator {
  public:
-  explicit CirclesEstimator(const RadioEstimatorOptions& options) : options_(options) {}
+  using ModelBasedEstimator::ModelBasedEstimator;
   RadioMethod method() const override { return RadioMethod::kCircles; }
 
  protected:
-  RadioFix EstimateFromCells(const RadioObservation& observation,
-                             const RadioContext& context) const override {
-    if (const std::string why = WhyCoarse(observation, options_); !why.empty()) {
-      return CoarseFix(observation, context, options_, why);
-    }
+  RadioFix EstimatePoint(const RadioObservation& observation,
+                         const RadioContext& context) const override {
     const RssLikelihood likelihood(observation, context);
     const int m = likelihood.size();
-    const std::vector<CirclePair> pairs = ChoosePairs(m, options_.max_circles);
+    const std::vector<CirclePair> pairs = ChoosePairs(m, options().max_circles);
     const int count = static_cast<int>(pairs.size());
     if (count < 2) {
-      return CoarseFix(observation, context, options_,
+      return CoarseFix(observation, context, options(),
                        "one circle (--circles 1) is a whole circle, not a point");
     }
     Eigen::VectorXd log_range(m);
@@ -134,20 +131,19 @@ class CirclesEstimator final : public RadioEstimator {
       }
       return r;
     };
-    // f's noise is B e, e the log-range errors with covariance C = L L^T.
-    const Eigen::MatrixXd noise = weight_sqrt.asDiagonal() * difference *
-                                  Eigen::MatrixXd(log_range_covariance.llt().matrixL());
-    problem.whitened_noise = [&](const Eigen::Vector2d&) { return noise; };
+    // f's noise is B e, e the log-range errors with covariance C = L L^T
+    // (the same at every x).
+    problem.whitened_noise =
+        [noise = Eigen::MatrixXd(weight_sqrt.asDiagonal() * difference *
+                                 Eigen::MatrixXd(log_range_covariance.llt().matrixL()))](
+            const Eigen::Vector2d&) { return noise; };
     problem.check = [&](const Eigen::Vector2d& x) {
       return ScaleCheck(observation, context, log_range, log_range_covariance, x);
     };
-    RadioFix fix = SolveAndMakeFix(problem, observation, context, options_);
+    RadioFix fix = SolveAndMakeFix(problem, observation, context, options());
     if (fix.status == RadioStatus::kOk) fix.circles = count;
     return fix;
   }
-
- private:
-  RadioEstimatorOptions options_;
 };
 
 }  // namespace

@@ -119,21 +119,18 @@ class CentroidEstimator final : public RadioEstimator {
   RadioEstimatorOptions options_;
 };
 
-class MaximumLikelihoodEstimator final : public RadioEstimator {
+class MaximumLikelihoodEstimator final : public ModelBasedEstimator {
  public:
-  explicit MaximumLikelihoodEstimator(const RadioEstimatorOptions& options) : options_(options) {}
+  using ModelBasedEstimator::ModelBasedEstimator;
   RadioMethod method() const override { return RadioMethod::kMaximumLikelihood; }
 
  protected:
-  RadioFix EstimateFromCells(const RadioObservation& observation,
-                             const RadioContext& context) const override {
-    if (const std::string why = WhyCoarse(observation, options_); !why.empty()) {
-      return CoarseFix(observation, context, options_, why);
-    }
+  RadioFix EstimatePoint(const RadioObservation& observation,
+                         const RadioContext& context) const override {
     const RssLikelihood likelihood(observation, context);
     const EnuBox box =
-        SearchBox(observation, context, options_.search_sigmas, options_.max_range_m);
-    const GridPosterior posterior = ComputeGridPosterior(likelihood, box, options_);
+        SearchBox(observation, context, options().search_sigmas, options().max_range_m);
+    const GridPosterior posterior = ComputeGridPosterior(likelihood, box, options());
     // Refine the heaviest node; keep the refinement if it went uphill in
     // likelihood and stayed local (within two grid steps: where a model
     // hardly falls with distance, the likelihood of a weak cell can keep
@@ -150,17 +147,14 @@ class MaximumLikelihoodEstimator final : public RadioEstimator {
     // A maximum on the edge of the search area is the prior's, not the data's.
     const Eigen::Vector2d margin = Eigen::Vector2d::Constant(2.0 * posterior.step_m);
     if (!InBox(EnuBox{box.min + margin, box.max - margin}, estimate)) {
-      return CoarseFix(observation, context, options_,
+      return CoarseFix(observation, context, options(),
                        "the likelihood keeps rising towards the edge of the search area");
     }
-    RadioFix fix = FixFromPosterior(posterior, estimate, options_.coverage);
+    RadioFix fix = FixFromPosterior(posterior, estimate, options().coverage);
     fix.status = RadioStatus::kOk;
     fix.cells_used = likelihood.size();
     return fix;
   }
-
- private:
-  RadioEstimatorOptions options_;
 };
 
 }  // namespace

@@ -12,9 +12,11 @@
 //             cell-location services compute it (baseline).
 // Each returns a position, a 2x2 covariance and a radius meant to hold the
 // truth 95% of the time. A report with fewer than three usable cells, or with
-// cells on one line or at one spot, cannot fix a point: the model-based
-// estimators then return the posterior's mean and the radius holding 95% of
-// it, with status "coarse" and the reason; a report with no known cell fails.
+// cells on one line or at one spot, cannot fix a point: every estimator then
+// says status "coarse" and the reason, the model-based ones with the
+// posterior's mean and the radius holding 95% of it, the baselines with their
+// usual answer; so do the model-based ones whose fit leaves the search area
+// or knows less than it. A report with no known cell fails.
 #pragma once
 
 #include <memory>

@@ -19,17 +19,14 @@
 namespace bimodal {
 namespace {
 
-class LeastSquaresEstimator final : public RadioEstimator {
+class LeastSquaresEstimator final : public ModelBasedEstimator {
  public:
-  explicit LeastSquaresEstimator(const RadioEstimatorOptions& options) : options_(options) {}
+  using ModelBasedEstimator::ModelBasedEstimator;
   RadioMethod method() const override { return RadioMethod::kLeastSquares; }
 
  protected:
-  RadioFix EstimateFromCells(const RadioObservation& observation,
-                             const RadioContext& context) const override {
-    if (const std::string why = WhyCoarse(observation, options_); !why.empty()) {
-      return CoarseFix(observation, context, options_, why);
-    }
+  RadioFix EstimatePoint(const RadioObservation& observation,
+                         const RadioContext& context) const override {
     const RssLikelihood likelihood(observation, context);
     const int m = likelihood.size();
     Eigen::VectorXd ranges(m);
@@ -64,11 +61,8 @@ class LeastSquaresEstimator final : public RadioEstimator {
       }
       return whiten(noise_scale.asDiagonal() * lower);
     };
-    return SolveAndMakeFix(problem, observation, context, options_);
+    return SolveAndMakeFix(problem, observation, context, options());
   }
-
- private:
-  RadioEstimatorOptions options_;
 };
 
 }  // namespace

@@ -241,6 +241,14 @@ std::optional<Eigen::Matrix2d> InverseInformation(const Eigen::MatrixXd& jacobia
   return Eigen::Matrix2d(information.inverse());
 }
 
+RadioFix ModelBasedEstimator::EstimateFromCells(const RadioObservation& observation,
+                                                const RadioContext& context) const {
+  if (const std::string why = WhyCoarse(observation, options_); !why.empty()) {
+    return CoarseFix(observation, context, options_, why);
+  }
+  return EstimatePoint(observation, context);
+}
+
 RadioFix SolveAndMakeFix(const LeastSquaresProblem& problem, const RadioObservation& observation,
                          const RadioContext& context, const RadioEstimatorOptions& options) {
   const EnuBox box = SearchBox(observation, context, options.search_sigmas, options.max_range_m);

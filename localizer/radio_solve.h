@@ -102,6 +102,24 @@ struct LeastSquaresProblem {
 RadioFix SolveAndMakeFix(const LeastSquaresProblem& problem, const RadioObservation& observation,
                          const RadioContext& context, const RadioEstimatorOptions& options);
 
+// What the model-based estimators (ml, wnls, circles) share: their options,
+// and the coarse posterior whenever the report cannot give a point.
+class ModelBasedEstimator : public RadioEstimator {
+ public:
+  explicit ModelBasedEstimator(const RadioEstimatorOptions& options) : options_(options) {}
+
+ protected:
+  const RadioEstimatorOptions& options() const { return options_; }
+  RadioFix EstimateFromCells(const RadioObservation& observation,
+                             const RadioContext& context) const final;
+  // The fix from a report that can give a point (WhyCoarse is empty).
+  virtual RadioFix EstimatePoint(const RadioObservation& observation,
+                                 const RadioContext& context) const = 0;
+
+ private:
+  RadioEstimatorOptions options_;
+};
+
 // The estimators of radio_least_squares.cc and radio_circles.cc (for
 // MakeRadioEstimator).
 std::unique_ptr<RadioEstimator> MakeLeastSquaresEstimator(const RadioEstimatorOptions& options);

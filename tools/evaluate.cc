@@ -67,8 +67,9 @@ int Main(int argc, char** argv) {
                                     {"coarse", s.coarse},
                                     {"failed", s.failed}};
       // null, not 0, for a method that placed nothing.
-      const auto statistic = [&](double value) {
-        return s.placed > 0 ? nlohmann::ordered_json(value) : nlohmann::ordered_json();
+      const bool placed = s.placed > 0;  // a structured binding cannot be captured (C++17)
+      const auto statistic = [placed](double value) {
+        return placed ? nlohmann::ordered_json(value) : nlohmann::ordered_json();
       };
       row["median_m"] = statistic(s.median_m);
       row["p67_m"] = statistic(s.p67_m);

@@ -138,7 +138,8 @@ TEST(RadioCommandTest, PowersAboveTheModelsMaximumStayFiniteAndQuiet) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(run.err, "");
   EXPECT_THAT(run.out, ::testing::Not(HasSubstr("null")));
-  for (const nlohmann::json& estimate : nlohmann::json::parse(run.out)["estimates"]) {
+  const nlohmann::json result = nlohmann::json::parse(run.out);
+  for (const nlohmann::json& estimate : result["estimates"]) {
     ASSERT_TRUE(estimate.contains("accuracy")) << estimate.dump();
     EXPECT_GE(estimate["accuracy"].get<double>(), 1.0) << estimate.dump();
   }
