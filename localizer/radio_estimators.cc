@@ -147,8 +147,10 @@ class MaximumLikelihoodEstimator final : public ModelBasedEstimator {
     // A maximum on the edge of the search area is the prior's, not the data's.
     const Eigen::Vector2d margin = Eigen::Vector2d::Constant(2.0 * posterior.step_m);
     if (!InBox(EnuBox{box.min + margin, box.max - margin}, estimate)) {
-      return CoarseFix(observation, context, options(),
-                       "the likelihood keeps rising towards the edge of the search area");
+      // The posterior over the search area is already at hand: no second grid.
+      return CoarseFixFromPosterior(
+          posterior, observation, options(),
+          "the likelihood keeps rising towards the edge of the search area");
     }
     RadioFix fix = FixFromPosterior(posterior, estimate, options().coverage);
     fix.status = RadioStatus::kOk;

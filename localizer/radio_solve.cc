@@ -160,6 +160,11 @@ RadioFix CoarseFix(const RadioObservation& observation, const RadioContext& cont
   const GridPosterior posterior = ComputeGridPosterior(
       likelihood, SearchBox(observation, context, options.search_sigmas, options.max_range_m),
       options);
+  return CoarseFixFromPosterior(posterior, observation, options, reason);
+}
+
+RadioFix CoarseFixFromPosterior(const GridPosterior& posterior, const RadioObservation& observation,
+                                const RadioEstimatorOptions& options, const std::string& reason) {
   RadioFix fix = FixFromPosterior(posterior, posterior.mean, options.coverage);
   fix.status = RadioStatus::kCoarse;
   fix.reason = reason + "; reporting the posterior's mean";

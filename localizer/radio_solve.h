@@ -45,6 +45,9 @@ std::string WhyCoarse(const RadioObservation& observation, const RadioEstimatorO
 
 // The coarse answer of a model-based estimator: the posterior's mean and the
 // radius about it, status kCoarse and `reason`.
+// The same from a posterior already computed over the search area.
+RadioFix CoarseFixFromPosterior(const GridPosterior& posterior, const RadioObservation& observation,
+                                const RadioEstimatorOptions& options, const std::string& reason);
 RadioFix CoarseFix(const RadioObservation& observation, const RadioContext& context,
                    const RadioEstimatorOptions& options, const std::string& reason);
 
