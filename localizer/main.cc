@@ -1,7 +1,8 @@
 // localizer: places a phone from its measurement reports and/or a photo, in a
 // map. `inspect` validates inputs; `vision` places shots by their photo alone;
-// `radio` places reports by their signal strengths alone (fusion arrives with
-// its issue).
+// `radio` places reports by their signal strengths alone; `calibrate` and
+// `fingerprint` learn radio models from drive tests (fusion arrives with its
+// issue).
 #include <algorithm>
 #include <iostream>
 #include <memory>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "localizer/debug_image.h"
+#include "localizer/fingerprint_estimators.h"
 #include "localizer/inputs.h"
 #include "localizer/radio_calibrate.h"
 #include "localizer/radio_localize.h"
@@ -24,6 +26,7 @@
 #include "shared/util/file.h"
 #include "shared/util/log.h"
 #include "shared/util/progress.h"
+#include "shared/util/timer.h"
 
 namespace bimodal {
 namespace {
@@ -153,6 +156,7 @@ struct RadioCommand {
   LocalizerInputOptions inputs;
   std::string duplicate_cells = "first";
   std::string model_path;
+  std::string fingerprint_path;
   std::vector<std::string> methods = {"ml"};
   std::string output;
   RadioEstimatorOptions options;
@@ -192,13 +196,19 @@ void AddRadioCommand(CLI::App& app, RadioCommand& c) {
                     "One geolocation-API JSON request (radioType, cellTowers)");
   radio->add_option("--model", c.model_path,
                     "Radio model file (JSON: model, parameters, shadowing_correlation, cells); "
-                    "default: log-distance, P0 15 dBm at 1 m, n 3.5, sigma 6 dB, rho 0");
+                    "default: the fingerprint's, else log-distance, P0 15 dBm at 1 m, n 3.5, "
+                    "sigma 6 dB, rho 0");
+  radio->add_option("--fingerprint", c.fingerprint_path,
+                    "Radio fingerprint file (from 'localizer fingerprint'), for the methods "
+                    "fingerprint and knn");
   radio
       ->add_option("--methods", c.methods,
                    "Estimators, the first one's fix at the top level, all under \"estimates\": "
                    "ml (maximum likelihood), wnls (weighted least squares on ranges), circles "
                    "(the paper's Apollonius circles), strongest (strongest cell), centroid "
-                   "(RSS-weighted centroid), or all")
+                   "(RSS-weighted centroid), fingerprint (maximum likelihood on the "
+                   "fingerprint), knn (nearest-neighbour fingerprinting), or all (the "
+                   "fingerprint methods only with --fingerprint)")
       ->delimiter(',')
       ->capture_default_str();
   radio
@@ -217,13 +227,19 @@ void AddRadioCommand(CLI::App& app, RadioCommand& c) {
   radio->add_option("-o,--output", c.output, "Result file (written atomically); default stdout");
 }
 
-std::vector<RadioMethod> ParseMethods(const std::vector<std::string>& names) {
+std::vector<RadioMethod> ParseMethods(const std::vector<std::string>& names,
+                                      bool have_fingerprint) {
   std::vector<RadioMethod> methods;
   for (const std::string& name : names) {
     if (name == "all") {
-      for (RadioMethod method :
-           {RadioMethod::kMaximumLikelihood, RadioMethod::kLeastSquares, RadioMethod::kCircles,
-            RadioMethod::kStrongestCell, RadioMethod::kCentroid}) {
+      std::vector<RadioMethod> all = {RadioMethod::kMaximumLikelihood, RadioMethod::kLeastSquares,
+                                      RadioMethod::kCircles, RadioMethod::kStrongestCell,
+                                      RadioMethod::kCentroid};
+      if (have_fingerprint) {
+        all.insert(all.begin(), RadioMethod::kFingerprint);
+        all.push_back(RadioMethod::kNearestNeighbours);
+      }
+      for (RadioMethod method : all) {
         if (std::find(methods.begin(), methods.end(), method) == methods.end()) {
           methods.push_back(method);
         }
@@ -233,7 +249,11 @@ std::vector<RadioMethod> ParseMethods(const std::vector<std::string>& names) {
     const std::optional<RadioMethod> method = ParseRadioMethod(name);
     if (!method) {
       throw UsageError("radio: unknown method '" + name +
-                       "' (ml, wnls, circles, strongest, centroid, all)");
+                       "' (ml, wnls, circles, strongest, centroid, fingerprint, knn, all)");
+    }
+    if ((*method == RadioMethod::kFingerprint || *method == RadioMethod::kNearestNeighbours) &&
+        !have_fingerprint) {
+      throw UsageError("radio: method '" + name + "' needs --fingerprint");
     }
     if (std::find(methods.begin(), methods.end(), *method) == methods.end()) {
       methods.push_back(*method);
@@ -247,20 +267,34 @@ int RunRadio(RadioCommand& c) {
   if (c.inputs.reports_path.empty() == c.inputs.request_path.empty()) {
     throw UsageError("radio: give one of --reports CSV or --request JSON, not both");
   }
-  const std::vector<RadioMethod> methods = ParseMethods(c.methods);
+  const std::vector<RadioMethod> methods = ParseMethods(c.methods, !c.fingerprint_path.empty());
   c.options.Check();
   if (!c.output.empty()) CheckOutputFolder(c.output);
   c.inputs.reports.duplicate_cells = ParseDuplicateCells(c.duplicate_cells);
   const LocalizerInputs inputs = LoadLocalizerInputs(c.inputs);
-  RadioModelSpec spec;
-  if (c.model_path.empty()) {
-    LogInfo() << "radio: no --model; the default log-distance model";
-  } else {
-    spec = ReadRadioModelFile(c.model_path);
+  std::shared_ptr<FingerprintModel> fingerprint;
+  if (!c.fingerprint_path.empty()) {
+    fingerprint = std::make_shared<FingerprintModel>(FingerprintModel::Read(c.fingerprint_path));
   }
-  const RadioSetup setup(inputs.cells, spec, c.inputs.cells_path);
+  RadioModelSpec spec;
+  if (!c.model_path.empty()) {
+    spec = ReadRadioModelFile(c.model_path);
+  } else if (fingerprint) {
+    spec = fingerprint->model_spec();
+  } else {
+    LogInfo() << "radio: no --model; the default log-distance model";
+  }
+  std::optional<Geodetic> origin;
+  if (fingerprint) origin = fingerprint->frame_origin();
+  const RadioSetup setup(inputs.cells, spec, c.inputs.cells_path, origin);
+  if (fingerprint) fingerprint->Bind(setup);
   std::vector<std::unique_ptr<RadioEstimator>> estimators;
-  for (RadioMethod method : methods) estimators.push_back(MakeRadioEstimator(method, c.options));
+  for (RadioMethod method : methods) {
+    estimators.push_back(method == RadioMethod::kFingerprint ||
+                                 method == RadioMethod::kNearestNeighbours
+                             ? MakeFingerprintEstimator(method, c.options, fingerprint)
+                             : MakeRadioEstimator(method, c.options));
+  }
   std::ostringstream out;
   Progress progress("reports placed", inputs.reports.size());
   size_t placed = 0;
@@ -285,44 +319,161 @@ int RunRadio(RadioCommand& c) {
   return static_cast<int>(kExitSuccess);
 }
 
-struct CalibrateCommand {
+// What calibrate and fingerprint share: drive-test inputs.
+struct DriveTestInputs {
   LocalizerInputOptions inputs;
   std::string duplicate_cells = "first";
   std::string truth_path;
   std::string output;
 };
 
+void AddDriveTestOptions(CLI::App& command, DriveTestInputs& c) {
+  command.add_option("--cells", c.inputs.cells_path, "Cells CSV")->required();
+  command.add_option("--reports", c.inputs.reports_path, "Measurement reports CSV")->required();
+  command.add_option("--truth", c.truth_path, "Truth CSV: report_id, lat, lon")->required();
+  AddDuplicateCellsOption(command, c.duplicate_cells);
+}
+
+struct CalibrateCommand : DriveTestInputs {
+  std::string fit = "censored";
+  bool pooled = false;
+  CalibrationOptions options;
+};
+
 void AddCalibrateCommand(CLI::App& app, CalibrateCommand& c) {
   CLI::App* calibrate = app.add_subcommand(
       "calibrate",
-      "Fit a radio model file from reports with truth (drive tests): one log-distance model "
-      "for all cells by least squares of power against log distance, pooled, and the "
-      "correlation of shadowing between cells of a report. Crude on purpose: no censoring, "
-      "saturation or per-cell terms.");
-  calibrate->add_option("--cells", c.inputs.cells_path, "Cells CSV")->required();
-  calibrate->add_option("--reports", c.inputs.reports_path, "Measurement reports CSV")->required();
-  calibrate->add_option("--truth", c.truth_path, "Truth CSV: report_id, lat, lon")->required();
-  AddDuplicateCellsOption(*calibrate, c.duplicate_cells);
+      "Fit a log-distance radio model file from reports with truth (drive tests). 'censored' "
+      "(default): maximum likelihood with outliers, saturated powers as 'at least' and cells "
+      "not heard as 'below what the report could list', a P0 and exponent per cell about "
+      "pooled ones; 'heard': the same on the heard powers alone; 'ols': pooled least squares "
+      "(the crude baseline). The fit's figures go to stderr.");
+  AddDriveTestOptions(*calibrate, c);
+  calibrate->add_option("--fit", c.fit, "censored, heard or ols")
+      ->check(CLI::IsMember({"censored", "heard", "ols"}))
+      ->capture_default_str();
+  calibrate->add_flag("--pooled", c.pooled, "One P0 and exponent for all cells (not per cell)");
+  calibrate
+      ->add_option("--ref-power-prior", c.options.ref_power_prior_db,
+                   "1-sigma of a cell's P0 about the pooled P0 (dB)")
+      ->capture_default_str();
+  calibrate
+      ->add_option("--exponent-prior", c.options.exponent_prior,
+                   "1-sigma of a cell's exponent about the pooled one")
+      ->capture_default_str();
   calibrate->add_option("-o,--output", c.output, "Radio model file (JSON, written atomically)")
       ->required();
 }
 
-int RunCalibrate(CalibrateCommand& c) {
+struct DriveTestData {
+  LocalizerInputs inputs;
+  std::vector<TruthRecord> truth;
+};
+
+DriveTestData LoadDriveTest(DriveTestInputs& c) {
   CheckOutputFolder(c.output);
   c.inputs.reports.duplicate_cells = ParseDuplicateCells(c.duplicate_cells);
-  const LocalizerInputs inputs = LoadLocalizerInputs(c.inputs);
-  const std::vector<TruthRecord> truth = ReadTruthFile(c.truth_path);
-  const RadioSetup setup(inputs.cells, RadioModelSpec(), c.inputs.cells_path);
-  PooledFitStats stats;
-  const RadioModelSpec spec =
-      FitLogDistancePooled(setup, inputs.reports, truth, c.inputs.reports_path, &stats);
-  WriteFileAtomically(c.output, RadioModelJson(spec));
-  LogInfo() << "fitted " << stats.links << " links of " << stats.reports << " reports: P0 "
-            << spec.log_distance.ref_power_dbm << " dBm at 1 m, n "
+  DriveTestData data;
+  data.inputs = LoadLocalizerInputs(c.inputs);
+  data.truth = ReadTruthFile(c.truth_path);
+  return data;
+}
+
+int RunCalibrate(CalibrateCommand& c) {
+  c.options.censoring = c.fit == "censored";
+  c.options.per_cell = !c.pooled;
+  c.options.Check();
+  const DriveTestData data = LoadDriveTest(c);
+  const RadioSetup setup(data.inputs.cells, RadioModelSpec(), c.inputs.cells_path);
+  RadioModelSpec spec;
+  if (c.fit == "ols") {
+    PooledFitStats stats;
+    spec =
+        FitLogDistancePooled(setup, data.inputs.reports, data.truth, c.inputs.reports_path, &stats);
+    LogInfo() << "fitted " << stats.links << " links of " << stats.reports << " reports ("
+              << stats.reports_without_truth << " reports without truth, " << stats.unknown_cells
+              << " measurements of unknown cells)";
+  } else {
+    const TrainingSet training =
+        MakeTrainingSet(setup, data.inputs.reports, data.truth, c.inputs.reports_path);
+    CalibrationFit fit;
+    spec = FitLogDistance(setup, training, c.options, c.inputs.reports_path, &fit);
+    LogInfo() << "fitted " << fit.heard_links << " heard links (" << fit.saturated_links
+              << " saturated) and " << fit.unheard_links << " unheard links of "
+              << training.reports.size() << " reports, " << fit.cells_fitted
+              << " cells with their own P0 and exponent, in " << fit.iterations << " iterations, "
+              << fit.seconds << " s";
+  }
+  LogInfo() << "pooled P0 " << spec.log_distance.ref_power_dbm << " dBm at 1 m, n "
             << spec.log_distance.path_loss_exponent << ", sigma "
-            << spec.log_distance.shadowing_sigma_db << " dB, rho " << spec.shadowing_correlation
-            << " (" << stats.reports_without_truth << " reports without truth, "
-            << stats.unknown_cells << " measurements of unknown cells)";
+            << spec.log_distance.shadowing_sigma_db << " dB, rho " << spec.shadowing_correlation;
+  WriteFileAtomically(c.output, RadioModelJson(spec));
+  return static_cast<int>(kExitSuccess);
+}
+
+struct FingerprintCommand : DriveTestInputs {
+  std::string model_path;
+  FingerprintTrainingOptions options;
+};
+
+void AddFingerprintCommand(CLI::App& app, FingerprintCommand& c) {
+  CLI::App* command = app.add_subcommand(
+      "fingerprint",
+      "Learn a radio fingerprint file from reports with truth (drive tests): per cell and "
+      "grid node the mean and spread of its power and the probability it is listed, by "
+      "kernel regression towards a radio model, tempered and with radii calibrated on "
+      "held-out tracks; for 'radio --fingerprint'. Without --model the model is first "
+      "calibrated from the same reports (calibrate's 'censored' fit).");
+  AddDriveTestOptions(*command, c);
+  command->add_option("--model", c.model_path,
+                      "Radio model file: the prior and fallback (default: calibrated here)");
+  FingerprintOptions& f = c.options.fingerprint;
+  command->add_option("--step", f.step_m, "Grid spacing (m)")->capture_default_str();
+  command->add_option("--bandwidth", f.bandwidth_m, "Kernel 1-sigma (m)")->capture_default_str();
+  command->add_option("--margin", f.margin_m, "Grid beyond the training positions (m)")
+      ->capture_default_str();
+  command
+      ->add_option("--prior-weight", f.prior_weight,
+                   "The model's weight at a node, in training reports")
+      ->capture_default_str();
+  command->add_option("--neighbours", f.neighbours, "k of nearest-neighbour matching")
+      ->capture_default_str();
+  command
+      ->add_option("--coverage", c.options.estimator.coverage,
+                   "Share of reports whose error the radii should bound")
+      ->capture_default_str();
+  command->add_option("-o,--output", c.output, "Fingerprint file (written atomically)")->required();
+}
+
+int RunFingerprint(FingerprintCommand& c) {
+  c.options.Check();
+  const DriveTestData data = LoadDriveTest(c);
+  RadioModelSpec spec;
+  if (!c.model_path.empty()) {
+    spec = ReadRadioModelFile(c.model_path);
+  } else {
+    const RadioSetup raw(data.inputs.cells, RadioModelSpec(), c.inputs.cells_path);
+    CalibrationFit fit;
+    spec = FitLogDistance(
+        raw, MakeTrainingSet(raw, data.inputs.reports, data.truth, c.inputs.reports_path),
+        CalibrationOptions(), c.inputs.reports_path, &fit);
+    LogInfo() << "calibrated the model: pooled n " << fit.path_loss_exponent << ", sigma "
+              << fit.shadowing_sigma_db << " dB, in " << fit.seconds << " s";
+  }
+  const RadioSetup setup(data.inputs.cells, spec, c.inputs.cells_path);
+  const TrainingSet training =
+      MakeTrainingSet(setup, data.inputs.reports, data.truth, c.inputs.reports_path);
+  const Timer timer;
+  FingerprintModel model = TrainFingerprint(setup, training, c.options);
+  model.mutable_meta().source = c.inputs.reports_path;
+  const std::string bytes = model.Serialize();
+  WriteFileAtomically(c.output, bytes);
+  LogInfo() << "fingerprint of " << model.meta().training_reports << " reports ("
+            << model.meta().training_tracks << " tracks): " << model.num_nodes() << " nodes, "
+            << model.num_entries() << " cell entries, " << bytes.size() << " bytes, temperature "
+            << model.meta().temperature << ", knn radius " << model.meta().neighbour_radius_m
+            << " m (" << model.meta().validation_reports << " held-out reports), trained in "
+            << timer.ElapsedSeconds() << " s";
   return static_cast<int>(kExitSuccess);
 }
 
@@ -355,6 +506,8 @@ int Main(int argc, char** argv) {
   AddRadioCommand(app, radio);
   CalibrateCommand calibrate;
   AddCalibrateCommand(app, calibrate);
+  FingerprintCommand fingerprint;
+  AddFingerprintCommand(app, fingerprint);
 
   if (const auto done = ParseCommandLine(app, argc, argv)) return *done;
   return RunCommand("localizer", [&]() {
@@ -362,6 +515,7 @@ int Main(int argc, char** argv) {
     if (app.got_subcommand("vision")) return RunVision(vision);
     if (app.got_subcommand("radio")) return RunRadio(radio);
     if (app.got_subcommand("calibrate")) return RunCalibrate(calibrate);
+    if (app.got_subcommand("fingerprint")) return RunFingerprint(fingerprint);
     options.reports.duplicate_cells = ParseDuplicateCells(duplicate_cells);
     if (options.map_path.empty() && options.cells_path.empty() && options.reports_path.empty() &&
         options.request_path.empty() && options.shots_path.empty()) {

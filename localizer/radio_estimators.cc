@@ -18,9 +18,10 @@ struct MethodName {
   std::string_view name;
 };
 constexpr MethodName kMethodNames[] = {
-    {RadioMethod::kMaximumLikelihood, "ml"}, {RadioMethod::kLeastSquares, "wnls"},
-    {RadioMethod::kCircles, "circles"},      {RadioMethod::kStrongestCell, "strongest"},
-    {RadioMethod::kCentroid, "centroid"},
+    {RadioMethod::kMaximumLikelihood, "ml"},  {RadioMethod::kLeastSquares, "wnls"},
+    {RadioMethod::kCircles, "circles"},       {RadioMethod::kStrongestCell, "strongest"},
+    {RadioMethod::kCentroid, "centroid"},     {RadioMethod::kFingerprint, "fingerprint"},
+    {RadioMethod::kNearestNeighbours, "knn"},
 };
 
 // The standard normal quantile, by bisection on erfc (baselines only).
@@ -39,17 +40,6 @@ double NormalQuantile(double probability) {
 double RangeBound(const RadioContext& context, const RadioLink& link, double coverage,
                   double max_range_m) {
   return RangeAtSigmas(context, link, NormalQuantile(coverage), max_range_m);
-}
-
-// An isotropic fix whose CircularRadius is `radius_m`.
-RadioFix IsotropicFix(const Eigen::Vector2d& position, double radius_m, double coverage) {
-  RadioFix fix;
-  fix.status = RadioStatus::kOk;
-  fix.position_in_enu = position;
-  fix.radius_m = radius_m;
-  const double variance = radius_m * radius_m / (-2.0 * std::log1p(-coverage));
-  fix.covariance = Eigen::Matrix2d::Identity() * variance;
-  return fix;
 }
 
 // A baseline's answer does not change with the geometry, but it is no point
@@ -214,6 +204,16 @@ RadioFix RadioEstimator::Estimate(const RadioObservation& observation,
   return fix;
 }
 
+RadioFix IsotropicFix(const Eigen::Vector2d& position, double radius_m, double coverage) {
+  RadioFix fix;
+  fix.status = RadioStatus::kOk;
+  fix.position_in_enu = position;
+  fix.radius_m = radius_m;
+  const double variance = radius_m * radius_m / (-2.0 * std::log1p(-coverage));
+  fix.covariance = Eigen::Matrix2d::Identity() * variance;
+  return fix;
+}
+
 double CircularRadius(const Eigen::Matrix2d& covariance, double probability) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(covariance);
   const double largest = std::max(eigen.eigenvalues()(1), 0.0);
@@ -280,6 +280,10 @@ std::unique_ptr<RadioEstimator> MakeRadioEstimator(RadioMethod method,
       return std::make_unique<StrongestCellEstimator>(options);
     case RadioMethod::kCentroid:
       return std::make_unique<CentroidEstimator>(options);
+    case RadioMethod::kFingerprint:
+    case RadioMethod::kNearestNeighbours:
+      throw ConfigError(std::string("radio method '") + std::string(RadioMethodName(method)) +
+                        "' needs a fingerprint (--fingerprint)");
   }
   throw ConfigError("unknown radio method");
 }

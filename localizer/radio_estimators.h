@@ -9,7 +9,11 @@
 //             of cells, and the weighted least-squares point of all circles;
 //   strongest the mast of the strongest cell (baseline);
 //   centroid  the RSS-weighted centroid of the heard masts, as public
-//             cell-location services compute it (baseline).
+//             cell-location services compute it (baseline);
+// and, with a fingerprint learned from drive tests (issue 9,
+// fingerprint_estimators.h):
+//   fingerprint  maximum likelihood on the fingerprint's likelihood;
+//   knn          nearest-neighbour fingerprinting (baseline).
 // Each returns a position, a 2x2 covariance and a radius meant to hold the
 // truth 95% of the time. A report with fewer than three usable cells, or with
 // cells on one line or at one spot, cannot fix a point: every estimator then
@@ -37,7 +41,15 @@ enum class RadioStatus {
 };
 std::string_view RadioStatusName(RadioStatus status);
 
-enum class RadioMethod { kMaximumLikelihood, kLeastSquares, kCircles, kStrongestCell, kCentroid };
+enum class RadioMethod {
+  kMaximumLikelihood,
+  kLeastSquares,
+  kCircles,
+  kStrongestCell,
+  kCentroid,
+  kFingerprint,
+  kNearestNeighbours,
+};
 std::string_view RadioMethodName(RadioMethod method);  // "ml", "wnls", ...
 std::optional<RadioMethod> ParseRadioMethod(std::string_view name);
 
@@ -96,7 +108,11 @@ class RadioEstimator {
                                      const RadioContext& context) const = 0;
 };
 
-// Throws ConfigError if `options` fail Check().
+// An isotropic fix whose CircularRadius at `coverage` is `radius_m`.
+RadioFix IsotropicFix(const Eigen::Vector2d& position, double radius_m, double coverage);
+
+// Throws ConfigError if `options` fail Check(), and for the fingerprint
+// methods (MakeFingerprintEstimator makes them).
 std::unique_ptr<RadioEstimator> MakeRadioEstimator(RadioMethod method,
                                                    const RadioEstimatorOptions& options);
 

@@ -30,8 +30,9 @@ Json Matrix2Json(const Eigen::Matrix2d& matrix) {
 }  // namespace
 
 RadioSetup::RadioSetup(const std::vector<CellRecord>& records, const RadioModelSpec& spec,
-                       const std::string& cells_source)
-    : frame_(MeanPosition(records, cells_source)), spec_(spec) {
+                       const std::string& cells_source, const std::optional<Geodetic>& origin)
+    : frame_(origin ? *origin : MeanPosition(records, cells_source)), spec_(spec) {
+  if (records.empty()) throw InputError(cells_source, 0, "cell_id", "the cells table has no cell");
   cells_ = MakeRadioCells(records, frame_, RadioCellsOptions(), cells_source);
   const std::vector<std::string> unmatched = ApplyCellOverrides(spec_, cells_);
   if (!unmatched.empty()) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,12 +22,13 @@ namespace bimodal {
 // The cells and the model, fixed for a run.
 class RadioSetup {
  public:
-  // The ENU frame is centred on the mean of the cells' positions. `spec`
+  // The ENU frame is centred on `origin`, by default on the mean of the
+  // cells' positions (a fingerprint keeps the frame it was trained in). `spec`
   // per-cell values override the table; ids of `spec` without a cell are
   // logged as a warning. Throws InputError (from MakeRadioCells) and
   // ConfigError (from the model's options); needs at least one cell.
   RadioSetup(const std::vector<CellRecord>& records, const RadioModelSpec& spec,
-             const std::string& cells_source);
+             const std::string& cells_source, const std::optional<Geodetic>& origin = {});
 
   const EnuFrame& frame() const { return frame_; }
   const std::vector<RadioCell>& cells() const { return cells_; }

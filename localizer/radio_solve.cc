@@ -58,6 +58,13 @@ class ResidualFunctor {
 
 GridPosterior ComputeGridPosterior(const RssLikelihood& likelihood, EnuBox box,
                                    const RadioEstimatorOptions& options) {
+  return ComputeGridPosterior(
+      [&likelihood](const Eigen::Vector2d& x) { return likelihood.LogLikelihood(x); }, box,
+      options);
+}
+
+GridPosterior ComputeGridPosterior(const LogLikelihood2d& log_likelihood, EnuBox box,
+                                   const RadioEstimatorOptions& options) {
   const int n = options.grid_nodes;
   GridPosterior posterior;
   for (int pass = 0; pass < options.max_grid_passes; ++pass) {
@@ -72,7 +79,7 @@ GridPosterior ComputeGridPosterior(const RssLikelihood& likelihood, EnuBox box,
     weights.resize(posterior.nodes.size());
     double best = -std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < weights.size(); ++i) {
-      weights[i] = likelihood.LogLikelihood(posterior.nodes[i]);
+      weights[i] = log_likelihood(posterior.nodes[i]);
       best = std::max(best, weights[i]);
     }
     double sum = 0.0;

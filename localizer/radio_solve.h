@@ -30,6 +30,10 @@ struct GridPosterior {
 // Grid passes over `box`, each zooming onto the box that holds 99.9% of the
 // previous pass's mass (grown by a step), until that box spans at least a
 // quarter of the grid or the passes run out.
+// Any log-likelihood (up to a constant) of a position.
+using LogLikelihood2d = std::function<double(const Eigen::Vector2d&)>;
+GridPosterior ComputeGridPosterior(const LogLikelihood2d& log_likelihood, EnuBox box,
+                                   const RadioEstimatorOptions& options);
 GridPosterior ComputeGridPosterior(const RssLikelihood& likelihood, EnuBox box,
                                    const RadioEstimatorOptions& options);
 

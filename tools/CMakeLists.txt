@@ -29,6 +29,12 @@ bimodal_library(eval
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 bimodal_executable(evaluate SOURCES evaluate.cc
   DEPS bimodal::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
+# Grouped cross-validation of the radio estimators on drive tests (issue 9).
+bimodal_library(eval_radio
+  SOURCES eval/radio_crossval.cc
+  DEPS bimodal::localizer_lib nlohmann_json::nlohmann_json)
+bimodal_executable(crossval SOURCES crossval.cc
+  DEPS bimodal::eval_radio bimodal::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # Benchmarks (Google Benchmark): kernels against baselines run side by side.
 if(BIMODAL_BUILD_BENCHMARKS)

@@ -19,3 +19,7 @@ bimodal_test(radio_command_test LABEL unit SOURCES radio_command_test.cc
 add_dependencies(radio_command_test localizer evaluate)
 bimodal_test(radio_realdata_test LABEL realdata SOURCES radio_realdata_test.cc
   DEPS bimodal::localizer_lib bimodal::eval)
+bimodal_test(fingerprint_test LABEL unit SOURCES fingerprint_test.cc
+  DEPS bimodal::localizer_lib bimodal::sim_radio)
+bimodal_test(radio_crossval_realdata_test LABEL realdata SOURCES radio_crossval_realdata_test.cc
+  DEPS bimodal::eval_radio bimodal::eval bimodal::localizer_lib)

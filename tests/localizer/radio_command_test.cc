@@ -235,7 +235,7 @@ TEST(RadioCommandTest, CalibrateAndEvaluateRoundTrip) {
   testing::WriteTextFile(dir.File("reports.csv"), reports);
   testing::WriteTextFile(dir.File("truth.csv"), truth);
   const auto calibrate =
-      RunProjectCommand("localizer", "calibrate -q --cells " + dir.File("cells.csv") +
+      RunProjectCommand("localizer", "calibrate -q --fit ols --cells " + dir.File("cells.csv") +
                                          " --reports " + dir.File("reports.csv") + " --truth " +
                                          dir.File("truth.csv") + " -o " + dir.File("model.json"));
   ASSERT_EQ(calibrate.exit_code, 0) << calibrate.err;
@@ -283,6 +283,79 @@ TEST(RadioCommandTest, CalibrateAndEvaluateRoundTrip) {
                                                      " --truth " + dir.File("bad_truth.csv"));
   EXPECT_EQ(bad.exit_code, 3);
   EXPECT_THAT(bad.err, HasSubstr("bad_truth.csv:2"));
+}
+
+TEST(RadioCommandTest, FingerprintFromDriveTestsPlacesReportsAndRefusesABrokenFile) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.File("cells.csv"), kCells);
+  // Three tracks through the square, a report every 20 m, powers from a
+  // log-distance law with a ripple per cell (a fingerprint the law cannot
+  // give), rounded to 1 dB.
+  std::string reports = "report_id,track_id,cell_id,rss_dbm\n";
+  std::string truth = "report_id,lat,lon\n";
+  const double cells[4][2] = {
+      {31.2950, 121.2050}, {31.2950, 121.2150}, {31.2860, 121.2050}, {31.2840, 121.2180}};
+  const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
+  int id = 0;
+  for (int track = 0; track < 3; ++track) {
+    for (int i = 0; i < 40; ++i, ++id) {
+      const Eigen::Vector3d phone(-400.0 + 20.0 * i, -200.0 + 200.0 * track, 0.0);
+      const Geodetic where = frame.ToGeodetic(phone);
+      char row[128];
+      std::snprintf(row, sizeof(row), "r%d,%.9f,%.9f\n", id, where.lat_deg, where.lon_deg);
+      truth += row;
+      for (int c = 0; c < 4; ++c) {
+        const Eigen::Vector3d offset = phone - frame.ToEnu(Geodetic{cells[c][0], cells[c][1], 0.0});
+        const double d = std::hypot(offset.head<2>().norm(), 28.5);
+        const double rss = -20.0 - 30.0 * std::log10(d) + 4.0 * std::sin(phone.x() / 60.0 + c);
+        std::snprintf(row, sizeof(row), "r%d,%d,%c,%.0f\n", id, track, 'a' + c, rss);
+        reports += row;
+      }
+    }
+  }
+  testing::WriteTextFile(dir.File("reports.csv"), reports);
+  testing::WriteTextFile(dir.File("truth.csv"), truth);
+  const std::string inputs =
+      " --cells " + dir.File("cells.csv") + " --reports " + dir.File("reports.csv");
+  const auto trained =
+      RunProjectCommand("localizer", "fingerprint -q" + inputs + " --truth " +
+                                         dir.File("truth.csv") + " -o " + dir.File("drive.fp"));
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+  const auto placed = RunProjectCommand(
+      "localizer", "radio -q" + inputs + " --fingerprint " + dir.File("drive.fp") +
+                       " --methods fingerprint,knn,centroid -o " + dir.File("results.jsonl"));
+  ASSERT_EQ(placed.exit_code, 0) << placed.err;
+  const auto lines = ReadJsonLines(ReadFileToString(dir.File("results.jsonl")));
+  ASSERT_EQ(lines.size(), 120u);
+  EXPECT_EQ(lines[0]["estimates"][0]["method"], "fingerprint");
+  EXPECT_EQ(lines[0]["estimates"][1]["method"], "knn");
+  // In-sample, with four cells: both put the median report on its own track
+  // (the tracks are 200 m apart) within three report spacings (60 m).
+  const auto evaluate =
+      RunProjectCommand("evaluate", "--json --results " + dir.File("results.jsonl") + " --truth " +
+                                        dir.File("truth.csv"));
+  ASSERT_EQ(evaluate.exit_code, 0) << evaluate.err;
+  const nlohmann::json table = nlohmann::json::parse(evaluate.out);
+  EXPECT_LT(table[0]["median_m"].get<double>(), 60.0);
+  EXPECT_LT(table[1]["median_m"].get<double>(), 60.0);
+  EXPECT_LT(table[0]["median_m"].get<double>(), table[2]["median_m"].get<double>());
+
+  // A fingerprint method without a fingerprint: a usage error.
+  const auto without = RunProjectCommand("localizer", "radio -q" + inputs + " --methods knn");
+  EXPECT_EQ(without.exit_code, 2);
+  EXPECT_THAT(without.err, HasSubstr("needs --fingerprint"));
+  // A damaged file: refused by its checksum, and the results stay.
+  std::string bytes = ReadFileToString(dir.File("drive.fp"));
+  bytes[bytes.size() / 2] ^= 0x01;
+  testing::WriteTextFile(dir.File("broken.fp"), bytes);
+  const std::string before = ReadFileToString(dir.File("results.jsonl"));
+  const auto broken = RunProjectCommand(
+      "localizer", "radio -q" + inputs + " --fingerprint " + dir.File("broken.fp") +
+                       " --methods fingerprint -o " + dir.File("results.jsonl"));
+  EXPECT_EQ(broken.exit_code, 3);
+  EXPECT_THAT(broken.err, HasSubstr("broken.fp"));
+  EXPECT_THAT(broken.err, HasSubstr("checksum mismatch"));
+  EXPECT_EQ(ReadFileToString(dir.File("results.jsonl")), before);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // The radio estimators' time per report, against the RSS-weighted centroid
 // (the baseline) run side by side, and the measurement model's likelihood at
-// 1,000 positions (what the particle filter asks of it per report).
+// 1,000 positions (what the particle filter asks of it per report); the
+// fingerprint's likelihood at the same 1,000 positions beside it, the
+// fingerprint estimators, and the fingerprint's training.
 //
 // Reports: the simulator's radio network with its defaults (12 sites around a
 // 500 m square, log-distance with per-cell P0 and n, sigma 6 dB, rho 0.5,
@@ -8,6 +10,9 @@
 // uniformly in the square, seed 1. Estimators with their default options.
 // Counters: the median error (m) and the share of reports whose error is
 // within the reported radius, over the same 200 reports.
+// Fingerprint: trained (temperature 1, no held-out calibration) on 2,000
+// further reports of the same network at uniform positions in the square,
+// seed 2, with the simulator's own model as the prior.
 // Run: build/release/bin/radio_bench
 #include <benchmark/benchmark.h>
 
@@ -15,6 +20,7 @@
 #include <memory>
 #include <vector>
 
+#include "localizer/fingerprint_estimators.h"
 #include "localizer/radio_estimators.h"
 #include "localizer/radio_problem.h"
 #include "tools/sim/radio_sim.h"
@@ -81,15 +87,31 @@ BENCHMARK_CAPTURE(BM_RadioEstimate, ml, RadioMethod::kMaximumLikelihood);
 BENCHMARK_CAPTURE(BM_RadioEstimate, wnls, RadioMethod::kLeastSquares);
 BENCHMARK_CAPTURE(BM_RadioEstimate, circles, RadioMethod::kCircles);
 
-// One report's log-likelihood at 1,000 positions on a 40 m x 25 m grid.
-void BM_RssLikelihood1000(benchmark::State& state) {
-  const Problems& problems = GetProblems();
+// 1,000 positions on a 40 m x 25 m grid.
+std::vector<Eigen::Vector2d> GridPositions() {
   std::vector<Eigen::Vector2d> positions;
   for (int row = 0; row < 40; ++row) {
     for (int column = 0; column < 25; ++column) {
       positions.emplace_back(-500.0 + 40.0 * column, -500.0 + 25.0 * row);
     }
   }
+  return positions;
+}
+
+// 1,000 positions as a particle cloud would hold them: uniform in the square.
+std::vector<Eigen::Vector2d> CloudPositions() {
+  Random random(3);
+  std::vector<Eigen::Vector2d> positions;
+  for (int i = 0; i < 1000; ++i) {
+    positions.emplace_back(random.Uniform(-250.0, 250.0), random.Uniform(-250.0, 250.0));
+  }
+  return positions;
+}
+
+// One report's model log-likelihood at 1,000 positions (the baseline of the
+// fingerprint's below).
+void BM_RssLikelihood1000(benchmark::State& state, const std::vector<Eigen::Vector2d>& positions) {
+  const Problems& problems = GetProblems();
   size_t next = 0;
   for (auto _ : state) {
     const RssLikelihood likelihood(problems.observations[next], problems.context);
@@ -99,7 +121,106 @@ void BM_RssLikelihood1000(benchmark::State& state) {
     next = (next + 1) % problems.observations.size();
   }
 }
-BENCHMARK(BM_RssLikelihood1000);
+BENCHMARK_CAPTURE(BM_RssLikelihood1000, grid, GridPositions());
+BENCHMARK_CAPTURE(BM_RssLikelihood1000, cloud_baseline, CloudPositions());
+
+struct FingerprintProblems {
+  std::unique_ptr<RadioSetup> setup;
+  std::vector<Report> training_reports;
+  TrainingSet training;
+  std::shared_ptr<FingerprintModel> model;
+  std::vector<RadioObservation> observations;
+  std::vector<Eigen::Vector2d> truth;
+};
+
+const FingerprintProblems& GetFingerprintProblems() {
+  static const FingerprintProblems* problems = [] {
+    const Problems& base = GetProblems();
+    RadioSimOptions options;
+    const EnuFrame frame(Geodetic{43.4723, -80.5449, 0.0});
+    const CellLayout layout = MakeCellLayout(options, frame, 1);
+    auto* out = new FingerprintProblems;
+    out->setup =
+        std::make_unique<RadioSetup>(layout.records, RadioModelSpec(), "cells", frame.origin());
+    Random random(2);
+    std::vector<TruthRecord> truth;
+    for (int i = 0; i < 2000; ++i) {
+      const Eigen::Vector2d position(random.Uniform(-250.0, 250.0), random.Uniform(-250.0, 250.0));
+      const std::string id = "t" + std::to_string(i);
+      out->training_reports.push_back(base.simulator.MakeReport(id, position, random));
+      TruthRecord record;
+      record.report_id = id;
+      record.position = frame.ToGeodetic(Eigen::Vector3d(position.x(), position.y(), 0.0));
+      record.position.alt_m = 0.0;
+      truth.push_back(record);
+    }
+    out->training = MakeTrainingSet(*out->setup, out->training_reports, truth, "training");
+    out->model = std::make_shared<FingerprintModel>(
+        FingerprintModel::Train(*out->setup, out->training, FingerprintOptions()));
+    out->model->Bind(*out->setup);
+    Random test_random(1);
+    for (int i = 0; i < 200; ++i) {
+      const Eigen::Vector2d position(test_random.Uniform(-250.0, 250.0),
+                                     test_random.Uniform(-250.0, 250.0));
+      const Report report =
+          base.simulator.MakeReport("r" + std::to_string(i), position, test_random);
+      out->observations.push_back(out->setup->Observe(report));
+      out->truth.push_back(position);
+    }
+    return out;
+  }();
+  return *problems;
+}
+
+void BM_FingerprintLikelihoodCloud1000(benchmark::State& state) {
+  const FingerprintProblems& problems = GetFingerprintProblems();
+  const std::vector<Eigen::Vector2d> positions = CloudPositions();
+  size_t next = 0;
+  for (auto _ : state) {
+    FingerprintModel::ReportLikelihood likelihood(*problems.model, problems.observations[next]);
+    double sum = 0.0;
+    for (const Eigen::Vector2d& position : positions) sum += likelihood.LogLikelihood(position);
+    benchmark::DoNotOptimize(sum);
+    next = (next + 1) % problems.observations.size();
+  }
+}
+BENCHMARK(BM_FingerprintLikelihoodCloud1000);
+
+void BM_FingerprintEstimate(benchmark::State& state, RadioMethod method) {
+  const FingerprintProblems& problems = GetFingerprintProblems();
+  const auto estimator = MakeFingerprintEstimator(method, RadioEstimatorOptions(), problems.model);
+  size_t next = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        estimator->Estimate(problems.observations[next], problems.setup->context())
+            .position_in_enu);
+    next = (next + 1) % problems.observations.size();
+  }
+  std::vector<double> errors;
+  for (size_t i = 0; i < problems.observations.size(); ++i) {
+    const RadioFix fix = estimator->Estimate(problems.observations[i], problems.setup->context());
+    errors.push_back((fix.position_in_enu - problems.truth[i]).norm());
+  }
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  state.counters["median_error_m"] = errors[errors.size() / 2];
+}
+BENCHMARK_CAPTURE(BM_FingerprintEstimate, fingerprint, RadioMethod::kFingerprint);
+BENCHMARK_CAPTURE(BM_FingerprintEstimate, knn, RadioMethod::kNearestNeighbours);
+
+// Training on the 2,000 reports (kernel regression on the grid, no
+// held-out calibration), and the file's size.
+void BM_FingerprintTrain2000(benchmark::State& state) {
+  const FingerprintProblems& problems = GetFingerprintProblems();
+  size_t bytes = 0;
+  for (auto _ : state) {
+    const FingerprintModel model =
+        FingerprintModel::Train(*problems.setup, problems.training, FingerprintOptions());
+    bytes = model.num_entries();
+    benchmark::DoNotOptimize(bytes);
+  }
+  state.counters["file_bytes"] = static_cast<double>(problems.model->Serialize().size());
+}
+BENCHMARK(BM_FingerprintTrain2000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace bimodal

@@ -1,0 +1,709 @@
+#include "localizer/fingerprint.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "localizer/radio_calibrate.h"
+#include "shared/map/binary_io.h"
+#include "shared/util/error.h"
+#include "shared/util/file.h"
+
+namespace bimodal {
+namespace {
+
+constexpr double kInverseSqrt2Pi = 0.3989422804014327;
+// The kernel reaches this many bandwidths.
+constexpr double kKernelReach = 3.0;
+// Heard probabilities stay inside (0, 1): a cell never heard at a node
+// with a lot of data is still not impossible there.
+constexpr double kMinProbability = 1e-4;
+// Most grid nodes a fingerprint may have (a 10 km square at 1.4 m).
+constexpr int64_t kMaxNodes = 50'000'000;
+
+constexpr std::string_view kMagic = "BIMODFPR";
+constexpr std::string_view kTrailerTag = "CRC3";
+constexpr uint16_t kFormatMajor = 1;
+constexpr uint16_t kFormatMinor = 0;
+
+double Logistic(double t) { return 1.0 / (1.0 + std::exp(-t)); }
+
+double ClampProbability(double p) { return std::clamp(p, kMinProbability, 1.0 - kMinProbability); }
+
+// Fits p(listed) = Logistic(a + b mean) by Newton's method (with a tiny
+// ridge so that separable data stays finite).
+void FitLogistic(const std::vector<double>& means, const std::vector<uint8_t>& listed,
+                 double& offset, double& slope) {
+  offset = 0.0;
+  slope = 0.0;
+  // Centre the feature for conditioning.
+  double centre = 0.0;
+  for (double mean : means) centre += mean / static_cast<double>(means.size());
+  double a = 0.0;
+  double b = 0.0;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    double g0 = 0.0, g1 = 0.0, h00 = 1e-6, h01 = 0.0, h11 = 1e-6;
+    for (size_t i = 0; i < means.size(); ++i) {
+      const double x = means[i] - centre;
+      const double p = Logistic(a + b * x);
+      const double r = p - listed[i];
+      const double w = p * (1.0 - p);
+      g0 += r;
+      g1 += r * x;
+      h00 += w;
+      h01 += w * x;
+      h11 += w * x * x;
+    }
+    const double det = h00 * h11 - h01 * h01;
+    if (!(det > 0.0)) break;
+    const double da = (h11 * g0 - h01 * g1) / det;
+    const double db = (h00 * g1 - h01 * g0) / det;
+    a -= da;
+    b -= db;
+    if (std::abs(da) < 1e-9 && std::abs(db) < 1e-9) break;
+  }
+  slope = b;
+  offset = a - b * centre;
+}
+
+void WriteOptions(const FingerprintOptions& options, ByteWriter& out) {
+  out.F64(options.step_m);
+  out.F64(options.bandwidth_m);
+  out.F64(options.margin_m);
+  out.F64(options.prior_weight);
+  out.F64(options.min_weight);
+  out.F64(options.outlier_share);
+  out.F64(options.outlier_range_db);
+  out.F64(options.min_spread_db);
+  out.I32(options.neighbours);
+  out.F64(options.unheard_weight);
+  out.F64(options.offset_sigma_db);
+  out.F64(options.estimate_radius_m);
+}
+
+FingerprintOptions ReadOptions(ByteReader& in) {
+  FingerprintOptions options;
+  options.step_m = in.F64("step_m");
+  options.bandwidth_m = in.F64("bandwidth_m");
+  options.margin_m = in.F64("margin_m");
+  options.prior_weight = in.F64("prior_weight");
+  options.min_weight = in.F64("min_weight");
+  options.outlier_share = in.F64("outlier_share");
+  options.outlier_range_db = in.F64("outlier_range_db");
+  options.min_spread_db = in.F64("min_spread_db");
+  options.neighbours = in.I32("neighbours");
+  options.unheard_weight = in.F64("unheard_weight");
+  options.offset_sigma_db = in.F64("offset_sigma_db");
+  options.estimate_radius_m = in.F64("estimate_radius_m");
+  try {
+    options.Check();
+  } catch (const ConfigError& error) {
+    in.Fail("options", error.what());
+  }
+  return options;
+}
+
+}  // namespace
+
+void FingerprintOptions::Check() const {
+  CheckOption(std::isfinite(step_m) && step_m >= 1.0, "fingerprint step_m must be at least 1 m");
+  CheckOption(std::isfinite(bandwidth_m) && bandwidth_m >= step_m / 2,
+              "fingerprint bandwidth_m must be at least half the step");
+  CheckOption(std::isfinite(margin_m) && margin_m >= 0.0, "fingerprint margin_m must be >= 0");
+  CheckOption(std::isfinite(prior_weight) && prior_weight > 0.0,
+              "fingerprint prior_weight must be positive");
+  CheckOption(std::isfinite(min_weight) && min_weight >= 0.0,
+              "fingerprint min_weight must be >= 0");
+  CheckOption(outlier_share >= 0.0 && outlier_share < 0.5,
+              "fingerprint outlier_share must be in [0, 0.5)");
+  CheckOption(std::isfinite(outlier_range_db) && outlier_range_db > 0.0,
+              "fingerprint outlier_range_db must be positive");
+  CheckOption(std::isfinite(min_spread_db) && min_spread_db > 0.0,
+              "fingerprint min_spread_db must be positive");
+  CheckOption(neighbours >= 1 && neighbours <= 1000, "fingerprint neighbours must be in [1, 1000]");
+  CheckOption(unheard_weight >= 0.0 && unheard_weight <= 1.0,
+              "fingerprint unheard_weight must be in [0, 1]");
+  CheckOption(std::isfinite(offset_sigma_db) && offset_sigma_db >= 0.0,
+              "fingerprint offset_sigma_db must be >= 0");
+  CheckOption(std::isfinite(estimate_radius_m) && estimate_radius_m >= 0.0,
+              "fingerprint estimate_radius_m must be >= 0");
+}
+
+FingerprintModel FingerprintModel::Train(const RadioSetup& setup, const TrainingSet& training,
+                                         const FingerprintOptions& options) {
+  options.Check();
+  const std::vector<RadioCell>& cells = setup.cells();
+  if (cells.size() > std::numeric_limits<uint16_t>::max()) {
+    throw ConfigError("fingerprint: at most 65535 cells, the table has " +
+                      std::to_string(cells.size()));
+  }
+  if (training.reports.empty()) throw ConfigError("fingerprint: no training report");
+  FingerprintModel m;
+  m.options_ = options;
+  m.frame_origin_ = setup.frame().origin();
+  m.model_spec_ = setup.spec();
+  for (const RadioCell& cell : cells) m.cell_ids_.push_back(cell.cell_id);
+  m.saturation_dbm_ = training.saturation_dbm;
+  m.floor_dbm_ = training.floor_dbm;
+  m.Bind(setup);
+  const RadioContext& context = setup.context();
+  const int num_cells = static_cast<int>(cells.size());
+
+  // The heard probability where the data says nothing: a logistic
+  // regression on the model's mean, over the cells of the data within the
+  // range they are heard at.
+  std::vector<bool> heard_cell(cells.size(), false);
+  double reach_m = 0.0;
+  {
+    std::vector<double> distances;
+    for (const TrainingReport& report : training.reports) {
+      for (const auto& [cell, rss_dbm] : report.heard) {
+        heard_cell[cell] = true;
+        distances.push_back(LinkDistanceM(context, cells[cell], report.position_in_enu));
+      }
+    }
+    std::sort(distances.begin(), distances.end());
+    reach_m = distances[std::min(
+        distances.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(distances.size())))];
+    std::vector<double> means;
+    std::vector<uint8_t> listed;
+    for (const TrainingReport& report : training.reports) {
+      std::vector<bool> in_report(cells.size(), false);
+      for (const auto& heard : report.heard) in_report[heard.first] = true;
+      for (int c = 0; c < num_cells; ++c) {
+        if (!heard_cell[c]) continue;
+        if (LinkDistanceM(context, cells[c], report.position_in_enu) > reach_m) continue;
+        means.push_back(
+            context.model->MeanRssDbm(cells[c], report.position_in_enu, context.receiver_height_m));
+        listed.push_back(in_report[c] ? 1 : 0);
+      }
+    }
+    FitLogistic(means, listed, m.logistic_offset_, m.logistic_slope_);
+  }
+
+  // The grid.
+  Eigen::Vector2d low = training.reports.front().position_in_enu;
+  Eigen::Vector2d high = low;
+  for (const TrainingReport& report : training.reports) {
+    low = low.cwiseMin(report.position_in_enu);
+    high = high.cwiseMax(report.position_in_enu);
+  }
+  const double step = options.step_m;
+  m.grid_origin_ = low - Eigen::Vector2d::Constant(options.margin_m);
+  const Eigen::Vector2d span = high - low + Eigen::Vector2d::Constant(2.0 * options.margin_m);
+  m.nx_ = static_cast<int>(std::ceil(span.x() / step)) + 1;
+  m.ny_ = static_cast<int>(std::ceil(span.y() / step)) + 1;
+  if (static_cast<int64_t>(m.nx_) * m.ny_ > kMaxNodes) {
+    throw ConfigError("fingerprint: the grid would have " +
+                      std::to_string(static_cast<int64_t>(m.nx_) * m.ny_) + " nodes (more than " +
+                      std::to_string(kMaxNodes) + "): raise step_m or split the area");
+  }
+  const size_t num_nodes = static_cast<size_t>(m.nx_) * m.ny_;
+  const double reach = kKernelReach * options.bandwidth_m;
+  const int reach_nodes = static_cast<int>(std::ceil(reach / step));
+  const double inverse_two_h2 = 1.0 / (2.0 * options.bandwidth_m * options.bandwidth_m);
+  // Calls add(node, kernel weight) for every node within reach of `p`.
+  auto for_nodes_near = [&](const Eigen::Vector2d& p, auto&& add) {
+    const int cx = static_cast<int>(std::lround((p.x() - m.grid_origin_.x()) / step));
+    const int cy = static_cast<int>(std::lround((p.y() - m.grid_origin_.y()) / step));
+    for (int iy = std::max(0, cy - reach_nodes); iy <= std::min(m.ny_ - 1, cy + reach_nodes);
+         ++iy) {
+      for (int ix = std::max(0, cx - reach_nodes); ix <= std::min(m.nx_ - 1, cx + reach_nodes);
+           ++ix) {
+        const Eigen::Vector2d offset = m.grid_origin_ + Eigen::Vector2d(ix, iy) * step - p;
+        const double d2 = offset.squaredNorm();
+        if (d2 > reach * reach) continue;
+        add(static_cast<size_t>(iy) * m.nx_ + ix, std::exp(-d2 * inverse_two_h2));
+      }
+    }
+  };
+  std::vector<double> weight(num_nodes, 0.0);
+  for (const TrainingReport& report : training.reports) {
+    for_nodes_near(report.position_in_enu, [&](size_t node, double k) { weight[node] += k; });
+  }
+  for (double& w : weight) {
+    if (w < options.min_weight) w = 0.0;
+  }
+
+  // Per cell, the kernel sums of its powers; then the entries.
+  std::vector<std::vector<std::pair<size_t, double>>> links_by_cell(cells.size());
+  for (size_t r = 0; r < training.reports.size(); ++r) {
+    for (const auto& [cell, rss_dbm] : training.reports[r].heard) {
+      links_by_cell[cell].emplace_back(r, rss_dbm);
+    }
+  }
+  const double b = options.prior_weight;
+  auto model_at = [&](int c, const Eigen::Vector2d& position, double& mean, double& sigma,
+                      double& p) {
+    mean = context.model->MeanRssDbm(cells[c], position, context.receiver_height_m);
+    sigma = std::max(context.model->ShadowingSigmaDb(cells[c]), options.min_spread_db);
+    p = m.ModelHeardProbability(mean);
+  };
+  std::vector<std::vector<Entry>> by_node(num_nodes);
+  std::vector<double> sum_w(num_nodes, 0.0);
+  std::vector<double> sum_r(num_nodes, 0.0);
+  std::vector<double> sum_rr(num_nodes, 0.0);
+  std::vector<size_t> touched;
+  for (int c = 0; c < num_cells; ++c) {
+    touched.clear();
+    for (const auto& [r, rss_dbm] : links_by_cell[c]) {
+      for_nodes_near(training.reports[r].position_in_enu, [&](size_t node, double k) {
+        if (sum_w[node] == 0.0) touched.push_back(node);
+        sum_w[node] += k;
+        sum_r[node] += k * rss_dbm;
+        sum_rr[node] += k * rss_dbm * rss_dbm;
+      });
+    }
+    for (size_t node : touched) {
+      const double wh = sum_w[node];
+      if (weight[node] > 0.0) {
+        double model_mean, model_sigma, model_p;
+        model_at(c, m.NodePosition(static_cast<int64_t>(node)), model_mean, model_sigma, model_p);
+        const double mean = (sum_r[node] + b * model_mean) / (wh + b);
+        const double scatter = sum_rr[node] - 2.0 * mean * sum_r[node] + mean * mean * wh;
+        const double variance =
+            (std::max(scatter, 0.0) +
+             b * (model_sigma * model_sigma + (model_mean - mean) * (model_mean - mean))) /
+            (wh + b);
+        const double p = ClampProbability((wh + b * model_p) / (weight[node] + b));
+        Entry entry;
+        entry.cell = static_cast<uint16_t>(c);
+        entry.mean_dbm = static_cast<float>(mean);
+        entry.spread_db = static_cast<float>(std::max(std::sqrt(variance), options.min_spread_db));
+        entry.log_heard = static_cast<float>(std::log(p));
+        entry.log_unheard = static_cast<float>(std::log1p(-p));
+        by_node[node].push_back(entry);
+      }
+      sum_w[node] = sum_r[node] = sum_rr[node] = 0.0;
+    }
+  }
+
+  // Flatten, and the sum over every cell of log (1 - p) per node.
+  m.weight_.resize(num_nodes);
+  m.unheard_sum_.resize(num_nodes);
+  m.offsets_.assign(num_nodes + 1, 0);
+  for (size_t node = 0; node < num_nodes; ++node) {
+    m.weight_[node] = static_cast<float>(weight[node]);
+    const std::vector<Entry>& entries = by_node[node];  // by cell: cells went in order
+    const Eigen::Vector2d position = m.NodePosition(static_cast<int64_t>(node));
+    double unheard = 0.0;
+    size_t next = 0;
+    for (int c = 0; c < num_cells; ++c) {
+      if (next < entries.size() && entries[next].cell == c) {
+        unheard += entries[next++].log_unheard;
+        continue;
+      }
+      const double mean = context.model->MeanRssDbm(cells[c], position, context.receiver_height_m);
+      unheard +=
+          std::log1p(-ClampProbability(b * m.ModelHeardProbability(mean) / (weight[node] + b)));
+    }
+    m.unheard_sum_[node] = static_cast<float>(unheard);
+    m.entries_.insert(m.entries_.end(), entries.begin(), entries.end());
+    m.offsets_[node + 1] = static_cast<uint32_t>(m.entries_.size());
+    std::vector<Entry>().swap(by_node[node]);
+  }
+
+  for (const TrainingReport& report : training.reports) {
+    Neighbour neighbour;
+    neighbour.position_in_enu = report.position_in_enu;
+    for (const auto& [cell, rss_dbm] : report.heard) {
+      neighbour.cells.emplace_back(static_cast<uint16_t>(cell), static_cast<float>(rss_dbm));
+    }
+    std::sort(neighbour.cells.begin(), neighbour.cells.end());
+    m.neighbours_.push_back(std::move(neighbour));
+  }
+  m.meta_.training_reports = static_cast<int>(training.reports.size());
+  std::vector<std::string> tracks;
+  for (const TrainingReport& report : training.reports) tracks.push_back(report.track_id);
+  std::sort(tracks.begin(), tracks.end());
+  m.meta_.training_tracks =
+      static_cast<int>(std::unique(tracks.begin(), tracks.end()) - tracks.begin());
+  return m;
+}
+
+void FingerprintModel::Bind(const RadioSetup& setup) {
+  const Geodetic& origin = setup.frame().origin();
+  if (std::abs(origin.lat_deg - frame_origin_.lat_deg) > 1e-9 ||
+      std::abs(origin.lon_deg - frame_origin_.lon_deg) > 1e-9) {
+    throw std::invalid_argument("fingerprint: the radio setup is not in the fingerprint's frame");
+  }
+  setup_ = &setup;
+  std::unordered_map<std::string, const RadioCell*> by_id;
+  for (const RadioCell& cell : setup.cells()) by_id[cell.cell_id] = &cell;
+  bound_cells_.assign(cell_ids_.size(), nullptr);
+  cell_of_.clear();
+  for (size_t c = 0; c < cell_ids_.size(); ++c) {
+    const auto found = by_id.find(cell_ids_[c]);
+    if (found == by_id.end()) continue;
+    bound_cells_[c] = found->second;
+    cell_of_[found->second] = static_cast<int>(c);
+  }
+}
+
+const RadioSetup& FingerprintModel::setup() const {
+  if (setup_ == nullptr) throw std::logic_error("fingerprint: not bound to a radio setup");
+  return *setup_;
+}
+
+EnuBox FingerprintModel::Extent() const {
+  return EnuBox{grid_origin_, grid_origin_ + Eigen::Vector2d(nx_ - 1, ny_ - 1) * options_.step_m};
+}
+
+Eigen::Vector2d FingerprintModel::NodePosition(int64_t node) const {
+  return grid_origin_ +
+         Eigen::Vector2d(static_cast<double>(node % nx_), static_cast<double>(node / nx_)) *
+             options_.step_m;
+}
+
+double FingerprintModel::ModelHeardProbability(double model_mean_dbm) const {
+  return ClampProbability(Logistic(logistic_offset_ + logistic_slope_ * model_mean_dbm));
+}
+
+double FingerprintModel::LogPowerDensity(double rss_dbm, double mean_dbm, double spread_db) const {
+  const double share = options_.outlier_share;
+  if (saturation_dbm_ && rss_dbm >= *saturation_dbm_) {
+    // At least the saturation value: the upper tail (the outliers' share of
+    // one 2 dB step).
+    const double w = (mean_dbm - *saturation_dbm_) / spread_db;
+    return std::log((1.0 - share) * std::exp(LogNormalCdf(w)) +
+                    share * 2.0 / options_.outlier_range_db);
+  }
+  const double z = (rss_dbm - mean_dbm) / spread_db;
+  return std::log((1.0 - share) * kInverseSqrt2Pi * std::exp(-0.5 * z * z) / spread_db +
+                  share / options_.outlier_range_db);
+}
+
+FingerprintModel::ReportLikelihood::ReportLikelihood(const FingerprintModel& model,
+                                                     const RadioObservation& observation)
+    : model_(model) {
+  model.setup();  // bound
+  for (const RadioLink& link : observation.links) {
+    const auto found = model.cell_of_.find(link.cell);
+    heard_.push_back({found == model.cell_of_.end() ? -1 : found->second, link.cell, link.rss_dbm});
+  }
+}
+
+double FingerprintModel::CombineHeard(const std::vector<HeardTerm>& terms) const {
+  // The report's common offset: its precision-weighted mean residual over
+  // the unsaturated cells, shrunk by its prior; the Laplace approximation of
+  // the integral over it.
+  const double tau = options_.offset_sigma_db;
+  double offset = 0.0;
+  double log_normaliser = 0.0;
+  if (tau > 0.0) {
+    double precision = 1.0 / (tau * tau);
+    double weighted = 0.0;
+    for (const HeardTerm& term : terms) {
+      if (saturation_dbm_ && term.rss_dbm >= *saturation_dbm_) continue;
+      const double inverse_variance = 1.0 / (term.spread_db * term.spread_db);
+      precision += inverse_variance;
+      weighted += (term.rss_dbm - term.mean_dbm) * inverse_variance;
+    }
+    offset = weighted / precision;
+    log_normaliser = -0.5 * offset * offset / (tau * tau) - 0.5 * std::log(precision * tau * tau);
+  }
+  double value = log_normaliser;
+  for (const HeardTerm& term : terms) {
+    const bool saturated = saturation_dbm_ && term.rss_dbm >= *saturation_dbm_;
+    value += term.listing + LogPowerDensity(saturated ? term.rss_dbm : term.rss_dbm - offset,
+                                            term.mean_dbm, term.spread_db);
+  }
+  return value;
+}
+
+double FingerprintModel::OffGridLogLikelihood(const std::vector<HeardCell>& heard,
+                                              const Eigen::Vector2d& position_in_enu) const {
+  const RadioContext& context = setup_->context();
+  const double unheard_weight = options_.unheard_weight;
+  double value = 0.0;
+  for (const RadioCell* cell : bound_cells_) {
+    if (cell == nullptr) continue;
+    const double mean =
+        context.model->MeanRssDbm(*cell, position_in_enu, context.receiver_height_m);
+    value += unheard_weight * std::log1p(-ModelHeardProbability(mean));
+  }
+  std::vector<HeardTerm> terms;
+  for (const HeardCell& h : heard) {
+    HeardTerm term;
+    term.rss_dbm = h.rss_dbm;
+    term.mean_dbm =
+        context.model->MeanRssDbm(*h.radio_cell, position_in_enu, context.receiver_height_m);
+    term.spread_db =
+        std::max(context.model->ShadowingSigmaDb(*h.radio_cell), options_.min_spread_db);
+    const double p = ModelHeardProbability(term.mean_dbm);
+    term.listing = std::log(p) - (h.cell >= 0 ? unheard_weight * std::log1p(-p) : 0.0);
+    terms.push_back(term);
+  }
+  return value + CombineHeard(terms);
+}
+
+double FingerprintModel::ReportLikelihood::NodeValue(int64_t node) {
+  const auto cached = cache_.find(node);
+  if (cached != cache_.end()) return cached->second;
+  const FingerprintModel& m = model_;
+  const RadioContext& context = m.setup_->context();
+  const double weight = m.weight_[static_cast<size_t>(node)];
+  const Entry* begin = m.entries_.data() + m.offsets_[static_cast<size_t>(node)];
+  const Entry* end = m.entries_.data() + m.offsets_[static_cast<size_t>(node) + 1];
+  const double unheard_weight = m.options_.unheard_weight;
+  Eigen::Vector2d position;
+  bool have_position = false;
+  terms_.clear();
+  for (const HeardCell& h : heard_) {
+    HeardTerm term;
+    term.rss_dbm = h.rss_dbm;
+    if (h.cell >= 0) {
+      const Entry* entry = std::lower_bound(begin, end, h.cell,
+                                            [](const Entry& e, int cell) { return e.cell < cell; });
+      if (entry != end && entry->cell == h.cell) {
+        term.mean_dbm = entry->mean_dbm;
+        term.spread_db = entry->spread_db;
+        term.listing = unheard_weight * (entry->log_heard - entry->log_unheard);
+        terms_.push_back(term);
+        continue;
+      }
+    }
+    // Heard where the data does not hear it: the model's power, and the
+    // prior's share of the heard probability, in full.
+    if (!have_position) {
+      position = m.NodePosition(node);
+      have_position = true;
+    }
+    term.mean_dbm = context.model->MeanRssDbm(*h.radio_cell, position, context.receiver_height_m);
+    term.spread_db =
+        std::max(context.model->ShadowingSigmaDb(*h.radio_cell), m.options_.min_spread_db);
+    const double p =
+        ClampProbability(m.options_.prior_weight * m.ModelHeardProbability(term.mean_dbm) /
+                         (weight + m.options_.prior_weight));
+    term.listing = std::log(p) - (h.cell >= 0 ? unheard_weight * std::log1p(-p) : 0.0);
+    terms_.push_back(term);
+  }
+  const double value =
+      unheard_weight * m.unheard_sum_[static_cast<size_t>(node)] + m.CombineHeard(terms_);
+  cache_.emplace(node, value);
+  return value;
+}
+
+double FingerprintModel::ReportLikelihood::RawLogLikelihood(
+    const Eigen::Vector2d& position_in_enu) {
+  const FingerprintModel& m = model_;
+  const Eigen::Vector2d f = (position_in_enu - m.grid_origin_) / m.options_.step_m;
+  const double fx = std::floor(f.x());
+  const double fy = std::floor(f.y());
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < m.nx_ - 1 && fy < m.ny_ - 1)) {
+    return m.OffGridLogLikelihood(heard_, position_in_enu);
+  }
+  const int64_t node = static_cast<int64_t>(fy) * m.nx_ + static_cast<int64_t>(fx);
+  const double tx = f.x() - fx;
+  const double ty = f.y() - fy;
+  return (1.0 - ty) * ((1.0 - tx) * NodeValue(node) + tx * NodeValue(node + 1)) +
+         ty * ((1.0 - tx) * NodeValue(node + m.nx_) + tx * NodeValue(node + m.nx_ + 1));
+}
+
+double FingerprintModel::ReportLikelihood::LogLikelihood(const Eigen::Vector2d& position_in_enu) {
+  return model_.meta_.temperature * RawLogLikelihood(position_in_enu);
+}
+
+// --- the file ---------------------------------------------------------------
+
+std::string FingerprintModel::Serialize() const {
+  ByteWriter out;
+  out.Bytes(kMagic);
+  out.U16(kFormatMajor);
+  out.U16(kFormatMinor);
+  WriteOptions(options_, out);
+  out.F64(meta_.temperature);
+  out.F64(meta_.coverage);
+  out.F64(meta_.neighbour_radius_m);
+  out.I32(meta_.training_reports);
+  out.I32(meta_.training_tracks);
+  out.I32(meta_.validation_reports);
+  out.String(meta_.source);
+  out.F64(frame_origin_.lat_deg);
+  out.F64(frame_origin_.lon_deg);
+  out.String(RadioModelJson(model_spec_));
+  out.Count(cell_ids_.size());
+  for (const std::string& id : cell_ids_) out.String(id);
+  out.Bool(saturation_dbm_.has_value());
+  out.F64(saturation_dbm_.value_or(0.0));
+  out.F64(floor_dbm_);
+  out.F64(logistic_offset_);
+  out.F64(logistic_slope_);
+  out.F64(grid_origin_.x());
+  out.F64(grid_origin_.y());
+  out.I32(nx_);
+  out.I32(ny_);
+  for (size_t node = 0; node < weight_.size(); ++node) {
+    out.F32(weight_[node]);
+    out.F32(unheard_sum_[node]);
+    out.U32(offsets_[node + 1] - offsets_[node]);
+  }
+  for (const Entry& entry : entries_) {
+    out.U16(entry.cell);
+    out.F32(entry.mean_dbm);
+    out.F32(entry.spread_db);
+    out.F32(entry.log_heard);
+    out.F32(entry.log_unheard);
+  }
+  out.Count(neighbours_.size());
+  for (const Neighbour& neighbour : neighbours_) {
+    out.F64(neighbour.position_in_enu.x());
+    out.F64(neighbour.position_in_enu.y());
+    out.Count(neighbour.cells.size());
+    for (const auto& [cell, rss_dbm] : neighbour.cells) {
+      out.U16(cell);
+      out.F32(rss_dbm);
+    }
+  }
+  const uint32_t crc = Crc32(out.bytes());
+  out.Bytes(kTrailerTag);
+  out.U32(crc);
+  return out.Release();
+}
+
+FingerprintModel FingerprintModel::Deserialize(std::string_view bytes,
+                                               const std::string& origin_name) {
+  constexpr size_t kTrailerSize = 8;
+  if (bytes.size() < kMagic.size() + 4 + kTrailerSize) {
+    throw InputError(
+        origin_name, 0, "file size",
+        "too short for a fingerprint file (" + std::to_string(bytes.size()) + " bytes)");
+  }
+  ByteReader in(bytes.substr(0, bytes.size() - kTrailerSize), 0, origin_name, "header");
+  if (in.Bytes(kMagic.size(), "magic") != kMagic) in.Fail("magic", "not a fingerprint file");
+  const uint16_t major = in.U16("version_major");
+  in.U16("version_minor");
+  if (major != kFormatMajor) {
+    in.Fail("version_major", "format version " + std::to_string(major) +
+                                 " is not readable by this program (it reads " +
+                                 std::to_string(kFormatMajor) + ")");
+  }
+  ByteReader trailer(bytes.substr(bytes.size() - kTrailerSize), bytes.size() - kTrailerSize,
+                     origin_name, "trailer");
+  if (trailer.Bytes(kTrailerTag.size(), "tag") != kTrailerTag) {
+    trailer.Fail("tag", "no checksum trailer: the file is truncated or not a fingerprint");
+  }
+  if (trailer.U32("crc32") != Crc32(bytes.substr(0, bytes.size() - kTrailerSize))) {
+    trailer.Fail("crc32", "checksum mismatch: the file is corrupt");
+  }
+  FingerprintModel m;
+  m.options_ = ReadOptions(in);
+  m.meta_.temperature = in.F64("temperature");
+  if (!(m.meta_.temperature > 0.0 && m.meta_.temperature <= 1.0)) {
+    in.Fail("temperature", "must be in (0, 1]");
+  }
+  m.meta_.coverage = in.F64("coverage");
+  m.meta_.neighbour_radius_m = in.F64("neighbour_radius_m");
+  if (!(m.meta_.neighbour_radius_m >= 0.0 && std::isfinite(m.meta_.neighbour_radius_m))) {
+    in.Fail("neighbour_radius_m", "must be finite and >= 0");
+  }
+  m.meta_.training_reports = in.I32("training_reports");
+  m.meta_.training_tracks = in.I32("training_tracks");
+  m.meta_.validation_reports = in.I32("validation_reports");
+  m.meta_.source = in.String("source");
+  m.frame_origin_.lat_deg = in.F64("origin_lat");
+  m.frame_origin_.lon_deg = in.F64("origin_lon");
+  if (!(std::abs(m.frame_origin_.lat_deg) <= 90.0 && std::abs(m.frame_origin_.lon_deg) <= 180.0)) {
+    in.Fail("origin", "latitude or longitude out of range");
+  }
+  const uint64_t model_offset = in.offset();
+  const std::string model_json = in.String("radio_model");
+  try {
+    m.model_spec_ = ParseRadioModel(model_json, origin_name + " (radio model)");
+  } catch (const InputError& error) {
+    in.FailAt(model_offset, "radio_model", error.what());
+  }
+  const uint32_t num_cells = in.Count("cells", 4);
+  for (uint32_t c = 0; c < num_cells; ++c) {
+    in.SetRecord("cells", c);
+    m.cell_ids_.push_back(in.String("cell_id"));
+  }
+  in.ClearRecord();
+  if (in.Bool("saturated")) {
+    m.saturation_dbm_ = in.F64("saturation_dbm");
+  } else {
+    in.F64("saturation_dbm");
+  }
+  m.floor_dbm_ = in.F64("floor_dbm");
+  m.logistic_offset_ = in.F64("logistic_offset");
+  m.logistic_slope_ = in.F64("logistic_slope");
+  m.grid_origin_.x() = in.F64("grid_origin_x");
+  m.grid_origin_.y() = in.F64("grid_origin_y");
+  m.nx_ = in.I32("nx");
+  m.ny_ = in.I32("ny");
+  if (m.nx_ < 2 || m.ny_ < 2 || static_cast<int64_t>(m.nx_) * m.ny_ > kMaxNodes) {
+    in.Fail("ny", "grid of " + std::to_string(m.nx_) + " x " + std::to_string(m.ny_) +
+                      " nodes is out of range");
+  }
+  const size_t num_nodes = static_cast<size_t>(m.nx_) * m.ny_;
+  if (in.remaining() / 12 < num_nodes) in.Fail("nodes", "the file ends inside the grid");
+  m.weight_.resize(num_nodes);
+  m.unheard_sum_.resize(num_nodes);
+  m.offsets_.assign(num_nodes + 1, 0);
+  uint64_t total = 0;
+  for (size_t node = 0; node < num_nodes; ++node) {
+    in.SetRecord("nodes", node);
+    m.weight_[node] = in.F32("weight");
+    m.unheard_sum_[node] = in.F32("unheard_sum");
+    total += in.U32("entries");
+    if (!(m.weight_[node] >= 0.0f) || !(m.unheard_sum_[node] <= 0.0f)) {
+      in.Fail("unheard_sum", "weight or sum out of range");
+    }
+    if (total > std::numeric_limits<uint32_t>::max()) in.Fail("entries", "too many entries");
+    m.offsets_[node + 1] = static_cast<uint32_t>(total);
+  }
+  in.ClearRecord();
+  if (in.remaining() / 18 < total) in.Fail("entries", "the file ends inside the entries");
+  m.entries_.resize(total);
+  for (size_t node = 0; node < num_nodes; ++node) {
+    for (uint32_t i = m.offsets_[node]; i < m.offsets_[node + 1]; ++i) {
+      in.SetRecord("entries", i);
+      Entry& entry = m.entries_[i];
+      entry.cell = in.U16("cell");
+      entry.mean_dbm = in.F32("mean_dbm");
+      entry.spread_db = in.F32("spread_db");
+      entry.log_heard = in.F32("log_heard");
+      entry.log_unheard = in.F32("log_unheard");
+      if (entry.cell >= num_cells ||
+          (i > m.offsets_[node] && m.entries_[i - 1].cell >= entry.cell)) {
+        in.Fail("cell", "cell index out of range or out of order");
+      }
+      if (!std::isfinite(entry.mean_dbm) || !(entry.spread_db > 0.0f) ||
+          !std::isfinite(entry.spread_db) || !(entry.log_heard < 0.0f) ||
+          !(entry.log_unheard < 0.0f)) {
+        in.Fail("log_unheard", "mean, spread or probability out of range");
+      }
+    }
+  }
+  const uint32_t num_neighbours = in.Count("neighbours", 20);
+  m.neighbours_.resize(num_neighbours);
+  for (uint32_t i = 0; i < num_neighbours; ++i) {
+    in.SetRecord("neighbours", i);
+    Neighbour& neighbour = m.neighbours_[i];
+    neighbour.position_in_enu.x() = in.F64("x");
+    neighbour.position_in_enu.y() = in.F64("y");
+    if (!neighbour.position_in_enu.allFinite()) in.Fail("y", "position is not finite");
+    const uint32_t count = in.Count("cells", 6);
+    for (uint32_t j = 0; j < count; ++j) {
+      const uint16_t cell = in.U16("cell");
+      const float rss_dbm = in.F32("rss_dbm");
+      if (cell >= num_cells || !std::isfinite(rss_dbm))
+        in.Fail("rss_dbm", "cell or power out of range");
+      neighbour.cells.emplace_back(cell, rss_dbm);
+    }
+  }
+  in.ClearRecord();
+  if (in.remaining() != 0) in.Fail("neighbours", "unexpected bytes after the last record");
+  return m;
+}
+
+void FingerprintModel::Write(const std::string& path) const {
+  WriteFileAtomically(path, Serialize());
+}
+
+FingerprintModel FingerprintModel::Read(const std::string& path) {
+  return Deserialize(ReadFileToString(path), path);
+}
+
+}  // namespace bimodal

@@ -1,0 +1,66 @@
+// Grouped cross-validation of the radio estimators on the real Jiading GSM
+// drive test (issue 9), on every 8th test report of each fold to stay
+// within a couple of minutes: the fingerprint learned from other tracks
+// beats nearest-neighbour fingerprinting, the calibrated path-loss
+// estimators and the baselines, and its radius holds the truth about as
+// often as it says. The issue's target (80 m median) is reported by the
+// full run of `crossval` in the closing note, not asserted here.
+#include <cstdio>
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "localizer/inputs.h"
+#include "shared/util/file.h"
+#include "tests/helpers/temp_dir.h"
+#include "tests/helpers/test_data.h"
+#include "tools/eval/metrics.h"
+#include "tools/eval/radio_crossval.h"
+
+namespace bimodal {
+namespace {
+
+TEST(RadioCrossvalRealdataTest, JiadingFingerprintBeatsEveryOtherEstimator) {
+  BIMODAL_REQUIRE_DATA("radio/jiading/nmr.csv");
+  LocalizerInputOptions inputs;
+  inputs.cells_path = testing::DataPath("radio/jiading/cells.csv");
+  inputs.reports_path = testing::DataPath("radio/jiading/nmr.csv");
+  inputs.reports.duplicate_cells = DuplicateCells::kKeepFirst;
+  const LocalizerInputs loaded = LoadLocalizerInputs(inputs);
+  const std::vector<TruthRecord> truth =
+      ReadTruthFile(testing::DataPath("radio/jiading/truth.csv"));
+  CrossValidationOptions options;
+  options.test_every = 8;
+  const CrossValidationResult result = CrossValidateRadio(
+      loaded.cells, inputs.cells_path, loaded.reports, truth, inputs.reports_path, options);
+  // Tracks never split: the folds' test tracks and training tracks differ
+  // (track_id mod 5; the data holds no track of fold 2).
+  EXPECT_GE(result.folds.size(), 4u);
+  for (const FoldReport& fold : result.folds) {
+    EXPECT_GT(fold.training_reports, 5000);
+    EXPECT_GT(fold.test_reports, 100);
+    EXPECT_GT(fold.temperature, 0.0);
+    EXPECT_LE(fold.temperature, 1.0);
+    // Censoring steepens the heard-only fit (README: about 0.7 pooled).
+    EXPECT_GT(fold.censored.path_loss_exponent, fold.heard_only.path_loss_exponent);
+  }
+  testing::TempDir dir;
+  WriteFileAtomically(dir.File("results.jsonl"), result.results_jsonl);
+  const auto summaries = SummarizeByMethod(ScoreResults(dir.File("results.jsonl"), truth, "x"));
+  std::printf("%s", SummaryTable(summaries).c_str());
+  std::map<std::string, ErrorSummary> by_method(summaries.begin(), summaries.end());
+  ASSERT_EQ(by_method.size(), 7u);
+  const ErrorSummary& fingerprint = by_method.at("fingerprint");
+  EXPECT_EQ(fingerprint.failed, 0);
+  for (const char* other : {"knn", "ml", "wnls", "circles", "strongest", "centroid"}) {
+    EXPECT_LT(fingerprint.median_m, by_method.at(other).median_m) << other;
+  }
+  // README: an RSS-weighted centroid about 670 m, nearest neighbours about
+  // 100 m; a fingerprint at a quarter of the centroid's error at most.
+  EXPECT_LT(fingerprint.median_m, 0.25 * by_method.at("centroid").median_m);
+  EXPECT_GE(fingerprint.coverage, 0.90);
+  EXPECT_LE(fingerprint.coverage, 0.98);
+}
+
+}  // namespace
+}  // namespace bimodal
