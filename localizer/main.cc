@@ -4,6 +4,7 @@
 // `fingerprint` learn radio models from drive tests (fusion arrives with its
 // issue).
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -287,7 +288,14 @@ int RunRadio(RadioCommand& c) {
   std::optional<Geodetic> origin;
   if (fingerprint) origin = fingerprint->frame_origin();
   const RadioSetup setup(inputs.cells, spec, c.inputs.cells_path, origin);
-  if (fingerprint) fingerprint->Bind(setup);
+  if (fingerprint) {
+    fingerprint->Bind(setup);
+    if (std::abs(fingerprint->meta().coverage - c.options.coverage) > 1e-9) {
+      LogWarning() << "radio: the fingerprint's radii were calibrated for coverage "
+                   << fingerprint->meta().coverage << ", not " << c.options.coverage
+                   << ": knn's radius keeps its calibration";
+    }
+  }
   std::vector<std::unique_ptr<RadioEstimator>> estimators;
   for (RadioMethod method : methods) {
     estimators.push_back(method == RadioMethod::kFingerprint ||
