@@ -247,8 +247,9 @@ FingerprintModel FingerprintModel::Train(const RadioSetup& setup, const Training
   std::vector<size_t> touched;
   for (int c = 0; c < num_cells; ++c) {
     touched.clear();
-    for (const auto& [r, rss_dbm] : links_by_cell[c]) {
-      for_nodes_near(training.reports[r].position_in_enu, [&](size_t node, double k) {
+    for (const auto& link : links_by_cell[c]) {
+      const double rss_dbm = link.second;  // a structured binding cannot be captured (C++17)
+      for_nodes_near(training.reports[link.first].position_in_enu, [&](size_t node, double k) {
         if (sum_w[node] == 0.0) touched.push_back(node);
         sum_w[node] += k;
         sum_r[node] += k * rss_dbm;
@@ -351,9 +352,10 @@ EnuBox FingerprintModel::Extent() const {
 }
 
 Eigen::Vector2d FingerprintModel::NodePosition(int64_t node) const {
+  const int64_t row = node / nx_;
+  const int64_t column = node - row * nx_;
   return grid_origin_ +
-         Eigen::Vector2d(static_cast<double>(node % nx_), static_cast<double>(node / nx_)) *
-             options_.step_m;
+         Eigen::Vector2d(static_cast<double>(column), static_cast<double>(row)) * options_.step_m;
 }
 
 double FingerprintModel::ModelHeardProbability(double model_mean_dbm) const {

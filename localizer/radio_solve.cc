@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 #include <ceres/ceres.h>
 #include <Eigen/Eigenvalues>
@@ -59,8 +60,8 @@ class ResidualFunctor {
 GridPosterior ComputeGridPosterior(const RssLikelihood& likelihood, EnuBox box,
                                    const RadioEstimatorOptions& options) {
   return ComputeGridPosterior(
-      [&likelihood](const Eigen::Vector2d& x) { return likelihood.LogLikelihood(x); }, box,
-      options);
+      [&likelihood](const Eigen::Vector2d& x) { return likelihood.LogLikelihood(x); },
+      std::move(box), options);
 }
 
 GridPosterior ComputeGridPosterior(const LogLikelihood2d& log_likelihood, EnuBox box,
