@@ -230,4 +230,15 @@ std::unique_ptr<RadioEstimator> MakeFingerprintEstimator(
   }
 }
 
+bool IsFingerprintMethod(RadioMethod method) {
+  return method == RadioMethod::kFingerprint || method == RadioMethod::kNearestNeighbours;
+}
+
+std::unique_ptr<RadioEstimator> MakeAnyRadioEstimator(
+    RadioMethod method, const RadioEstimatorOptions& options,
+    std::shared_ptr<const FingerprintModel> model) {
+  return IsFingerprintMethod(method) ? MakeFingerprintEstimator(method, options, std::move(model))
+                                     : MakeRadioEstimator(method, options);
+}
+
 }  // namespace bimodal

@@ -49,6 +49,15 @@ struct FingerprintTrainingOptions {
 FingerprintModel TrainFingerprint(const RadioSetup& setup, const TrainingSet& training,
                                   const FingerprintTrainingOptions& options);
 
+// Whether `method` needs a fingerprint (fingerprint, knn).
+bool IsFingerprintMethod(RadioMethod method);
+
+// Any radio estimator: the fingerprint methods on `model` (ConfigError when
+// it is null), the others by MakeRadioEstimator.
+std::unique_ptr<RadioEstimator> MakeAnyRadioEstimator(
+    RadioMethod method, const RadioEstimatorOptions& options,
+    std::shared_ptr<const FingerprintModel> model);
+
 // `model` must be bound to the setup whose observations and context the
 // estimator gets. Throws ConfigError for options that fail Check() or a
 // method other than kFingerprint and kNearestNeighbours.

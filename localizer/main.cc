@@ -252,8 +252,7 @@ std::vector<RadioMethod> ParseMethods(const std::vector<std::string>& names,
       throw UsageError("radio: unknown method '" + name +
                        "' (ml, wnls, circles, strongest, centroid, fingerprint, knn, all)");
     }
-    if ((*method == RadioMethod::kFingerprint || *method == RadioMethod::kNearestNeighbours) &&
-        !have_fingerprint) {
+    if (IsFingerprintMethod(*method) && !have_fingerprint) {
       throw UsageError("radio: method '" + name + "' needs --fingerprint");
     }
     if (std::find(methods.begin(), methods.end(), *method) == methods.end()) {
@@ -298,10 +297,7 @@ int RunRadio(RadioCommand& c) {
   }
   std::vector<std::unique_ptr<RadioEstimator>> estimators;
   for (RadioMethod method : methods) {
-    estimators.push_back(method == RadioMethod::kFingerprint ||
-                                 method == RadioMethod::kNearestNeighbours
-                             ? MakeFingerprintEstimator(method, c.options, fingerprint)
-                             : MakeRadioEstimator(method, c.options));
+    estimators.push_back(MakeAnyRadioEstimator(method, c.options, fingerprint));
   }
   std::ostringstream out;
   Progress progress("reports placed", inputs.reports.size());

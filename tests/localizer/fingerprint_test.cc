@@ -197,10 +197,7 @@ std::vector<Placed> PlaceHeldOutTracks(const std::vector<RadioMethod>& methods, 
   model->Bind(setup);
   std::vector<Placed> out;
   for (const RadioMethod method : methods) {
-    const auto estimator =
-        method == RadioMethod::kFingerprint || method == RadioMethod::kNearestNeighbours
-            ? MakeFingerprintEstimator(method, options.estimator, model)
-            : MakeRadioEstimator(method, options.estimator);
+    const auto estimator = MakeAnyRadioEstimator(method, options.estimator, model);
     Placed placed;
     for (const TrainingReport& report : held.reports) {
       RadioObservation observation;

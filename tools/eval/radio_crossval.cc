@@ -98,10 +98,7 @@ CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
 
     std::vector<std::unique_ptr<RadioEstimator>> estimators;
     for (const RadioMethod method : options.methods) {
-      estimators.push_back(
-          method == RadioMethod::kFingerprint || method == RadioMethod::kNearestNeighbours
-              ? MakeFingerprintEstimator(method, options.fingerprint.estimator, model)
-              : MakeRadioEstimator(method, options.fingerprint.estimator));
+      estimators.push_back(MakeAnyRadioEstimator(method, options.fingerprint.estimator, model));
     }
     std::vector<std::string> lines(placed.size());
     std::vector<std::vector<double>> seconds(static_cast<size_t>(options.threads),
