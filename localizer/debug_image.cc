@@ -94,9 +94,9 @@ cv::Mat DrawVisionDebug(const Map& map, const Shot& shot, const VisionResult& re
   return picture;
 }
 
-void WriteVisionDebug(const std::string& path, const cv::Mat& picture) {
+void WritePng(const std::string& path, const cv::Mat& picture) {
   std::vector<uint8_t> png;
-  if (!cv::imencode(".png", picture, png)) throw IoError(path, "cannot encode the debug picture");
+  if (!cv::imencode(".png", picture, png)) throw IoError(path, "cannot encode the picture");
   WriteFileAtomically(path,
                       std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }

@@ -20,6 +20,6 @@ cv::Mat DrawVisionDebug(const Map& map, const Shot& shot, const VisionResult& re
                         const std::string& frames_folder, int height = 720);
 
 // PNG, written atomically; throws IoError.
-void WriteVisionDebug(const std::string& path, const cv::Mat& picture);
+void WritePng(const std::string& path, const cv::Mat& picture);
 
 }  // namespace bimodal

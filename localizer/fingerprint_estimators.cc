@@ -23,13 +23,7 @@ class FingerprintMlEstimator final : public RadioEstimator {
   RadioFix EstimateFromCells(const RadioObservation& observation,
                              const RadioContext& context) const override {
     FingerprintModel::ReportLikelihood likelihood(*model_, observation);
-    const EnuBox extent = model_->Extent();
-    EnuBox box = SearchBox(observation, context, options_.search_sigmas, options_.max_range_m);
-    box.min = box.min.cwiseMax(extent.min);
-    box.max = box.max.cwiseMin(extent.max);
-    // A search area outside the fingerprint's: the whole fingerprint (its
-    // likelihood knows the model there too).
-    if (!(box.Size().minCoeff() > 0.0)) box = extent;
+    const EnuBox box = FingerprintSearchBox(*model_, observation, context, options_);
     const GridPosterior posterior = ComputeGridPosterior(
         [&likelihood](const Eigen::Vector2d& x) { return likelihood.LogLikelihood(x); }, box,
         options_);
@@ -228,6 +222,18 @@ std::unique_ptr<RadioEstimator> MakeFingerprintEstimator(
       throw ConfigError(std::string("radio method '") + std::string(RadioMethodName(method)) +
                         "' is not a fingerprint method");
   }
+}
+
+EnuBox FingerprintSearchBox(const FingerprintModel& model, const RadioObservation& observation,
+                            const RadioContext& context, const RadioEstimatorOptions& options) {
+  const EnuBox extent = model.Extent();
+  EnuBox box = SearchBox(observation, context, options.search_sigmas, options.max_range_m);
+  box.min = box.min.cwiseMax(extent.min);
+  box.max = box.max.cwiseMin(extent.max);
+  // A search area outside the fingerprint's: the whole fingerprint (its
+  // likelihood knows the model there too).
+  if (!(box.Size().minCoeff() > 0.0)) box = extent;
+  return box;
 }
 
 bool IsFingerprintMethod(RadioMethod method) {

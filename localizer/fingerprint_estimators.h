@@ -49,6 +49,11 @@ struct FingerprintTrainingOptions {
 FingerprintModel TrainFingerprint(const RadioSetup& setup, const TrainingSet& training,
                                   const FingerprintTrainingOptions& options);
 
+// The search area of `observation` (SearchBox) within the fingerprint's
+// grid; the whole grid when they do not overlap.
+EnuBox FingerprintSearchBox(const FingerprintModel& model, const RadioObservation& observation,
+                            const RadioContext& context, const RadioEstimatorOptions& options);
+
 // Whether `method` needs a fingerprint (fingerprint, knn).
 bool IsFingerprintMethod(RadioMethod method);
 

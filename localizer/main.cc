@@ -1,8 +1,8 @@
 // localizer: places a phone from its measurement reports and/or a photo, in a
 // map. `inspect` validates inputs; `vision` places shots by their photo alone;
 // `radio` places reports by their signal strengths alone; `calibrate` and
-// `fingerprint` learn radio models from drive tests (fusion arrives with its
-// issue).
+// `fingerprint` learn radio models from drive tests; `locate` fuses both
+// (locate_command.cc).
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -12,9 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "localizer/command_options.h"
 #include "localizer/debug_image.h"
 #include "localizer/fingerprint_estimators.h"
 #include "localizer/inputs.h"
+#include "localizer/locate_command.h"
 #include "localizer/radio_calibrate.h"
 #include "localizer/radio_localize.h"
 #include "localizer/shot.h"
@@ -85,20 +87,6 @@ void AddVisionCommand(CLI::App& app, VisionCommand& c) {
                      "Folder of the map's key-frame images, for --debug-image");
 }
 
-// The shot of a command line or a shots CSV row; errors about the image
-// also name the CSV's line.
-Shot LoadShotOf(const ShotRecord& record, const VisionCommand& c, const Map& map) {
-  if (c.shots_path.empty()) return LoadShot(record.image_path, c.intrinsics_path, map);
-  const std::string where = c.shots_path + ":" + std::to_string(record.line) + ", field 'image'";
-  try {
-    return LoadShot(record.image_path, c.intrinsics_path, map);
-  } catch (const IoError& error) {
-    throw IoError(where, error.what());
-  } catch (const InputError& error) {
-    throw InputError(c.shots_path, record.line, "image", error.what());
-  }
-}
-
 int RunVision(const VisionCommand& c) {
   if (c.image.empty() == c.shots_path.empty()) {
     throw UsageError("vision: give one shot image or --shots CSV, not both");
@@ -133,14 +121,14 @@ int RunVision(const VisionCommand& c) {
   Progress progress("shots placed", records.size());
   size_t accepted = 0;
   for (const ShotRecord& record : records) {
-    const Shot shot = LoadShotOf(record, c, map);
+    const Shot shot = LoadShotOfRecord(record, c.shots_path, c.intrinsics_path, map);
     const VisionResult result = localizer.Localize(shot);
     if (result.accepted) ++accepted;
     const nlohmann::json json =
         VisionResultJson(map, shot, result, c.shots_path.empty() ? nullptr : &record);
     out << (c.shots_path.empty() ? json.dump(2) : json.dump()) << "\n";
     if (!c.debug_image.empty()) {
-      WriteVisionDebug(c.debug_image, DrawVisionDebug(map, shot, result, c.frames_folder));
+      WritePng(c.debug_image, DrawVisionDebug(map, shot, result, c.frames_folder));
     }
     progress.Advance();
   }
@@ -162,23 +150,6 @@ struct RadioCommand {
   std::string output;
   RadioEstimatorOptions options;
 };
-
-// --duplicate-cells, shared by inspect and radio.
-void AddDuplicateCellsOption(CLI::App& command, std::string& value) {
-  command
-      .add_option("--duplicate-cells", value,
-                  "A cell listed twice in one report: 'first' keeps its first row (NMR logs "
-                  "repeat the serving cell as a neighbour), 'strongest' the stronger, 'reject' "
-                  "refuses the file")
-      ->check(CLI::IsMember({"first", "strongest", "reject"}))
-      ->capture_default_str();
-}
-
-DuplicateCells ParseDuplicateCells(const std::string& value) {
-  return value == "reject"      ? DuplicateCells::kReject
-         : value == "strongest" ? DuplicateCells::kKeepStrongest
-                                : DuplicateCells::kKeepFirst;
-}
 
 void AddRadioCommand(CLI::App& app, RadioCommand& c) {
   CLI::App* radio = app.add_subcommand(
@@ -512,6 +483,8 @@ int Main(int argc, char** argv) {
   AddCalibrateCommand(app, calibrate);
   FingerprintCommand fingerprint;
   AddFingerprintCommand(app, fingerprint);
+  LocateCommand locate;
+  AddLocateCommand(app, locate);
 
   if (const auto done = ParseCommandLine(app, argc, argv)) return *done;
   return RunCommand("localizer", [&]() {
@@ -520,6 +493,7 @@ int Main(int argc, char** argv) {
     if (app.got_subcommand("radio")) return RunRadio(radio);
     if (app.got_subcommand("calibrate")) return RunCalibrate(calibrate);
     if (app.got_subcommand("fingerprint")) return RunFingerprint(fingerprint);
+    if (app.got_subcommand("locate")) return RunLocate(locate);
     options.reports.duplicate_cells = ParseDuplicateCells(duplicate_cells);
     if (options.map_path.empty() && options.cells_path.empty() && options.reports_path.empty() &&
         options.request_path.empty() && options.shots_path.empty()) {

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "shared/util/error.h"
+#include "shared/util/random.h"
 
 namespace bimodal {
 
@@ -86,11 +87,7 @@ int TrackFold(const std::string& track_id, int folds) {
   if (digits && track_id.size() <= 18) {
     return static_cast<int>(std::stoll(track_id) % folds);
   }
-  uint64_t hash = 14695981039346656037ull;  // FNV-1a: the same on every host
-  for (const char c : track_id) {
-    hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  }
-  return static_cast<int>(hash % static_cast<uint64_t>(folds));
+  return static_cast<int>(StableHash(track_id) % static_cast<uint64_t>(folds));
 }
 
 std::vector<std::vector<int>> CellsHeardNear(const TrainingSet& set, int num_cells,

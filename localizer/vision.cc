@@ -392,7 +392,8 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
   result.position_in_map = CameraCenterInWorld(best.pose.cam_from_world);
   if (best.pose.has_covariance) result.position_covariance = best.pose.center_covariance_in_world;
   // The map's own registration error, spread evenly over the three axes.
-  result.position_covariance.diagonal().array() += registration_rms_ * registration_rms_ / 3.0;
+  result.registration_variance = registration_rms_ * registration_rms_ / 3.0;
+  result.position_covariance.diagonal().array() += result.registration_variance;
   const Eigen::Vector3d axis =
       best.pose.cam_from_world.rotation.inverse() * Eigen::Vector3d::UnitZ();
   result.heading_deg = std::fmod(std::atan2(axis.x(), axis.y()) * kRadToDeg + 360.0, 360.0);

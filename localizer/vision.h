@@ -115,6 +115,9 @@ struct VisionResult {
   // so this errs on the large side there; the landmarks' own errors are not
   // modelled.
   Eigen::Matrix3d position_covariance = Eigen::Matrix3d::Zero();
+  // The map's registration variance added on each axis (map units^2), for
+  // the covariance of the other places.
+  double registration_variance = 0.0;
   // Of the optical axis: clockwise from the map's +y, and above its x-y
   // plane. True heading and pitch when the map is geo-registered (ENU); in a
   // map's own frame they mean only what its axes mean.

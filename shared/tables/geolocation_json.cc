@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <limits>
+#include <sstream>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -225,13 +227,28 @@ Report ParseGeolocationRequest(std::string_view json_text, const std::string& na
   return Parse(json_text, name, IdPolicy{std::nullopt, &known_cell_ids});
 }
 
+namespace {
+
+// The file's text, or standard input's for "-".
+std::string ReadRequestText(const std::string& path) {
+  if (path != "-") return ReadFileToString(path);
+  std::ostringstream text;
+  text << std::cin.rdbuf();
+  if (std::cin.bad()) throw IoError("stdin", "cannot read the request");
+  return text.str();
+}
+
+std::string RequestName(const std::string& path) { return path == "-" ? "stdin" : path; }
+
+}  // namespace
+
 Report ReadGeolocationRequestFile(const std::string& path, CellIdForm form) {
-  return ParseGeolocationRequest(ReadFileToString(path), path, form);
+  return ParseGeolocationRequest(ReadRequestText(path), RequestName(path), form);
 }
 
 Report ReadGeolocationRequestFile(const std::string& path,
                                   const std::unordered_set<std::string>& known_cell_ids) {
-  return ParseGeolocationRequest(ReadFileToString(path), path, known_cell_ids);
+  return ParseGeolocationRequest(ReadRequestText(path), RequestName(path), known_cell_ids);
 }
 
 std::string WriteGeolocationRequest(const Report& report, const GeolocationWriteOptions& options,

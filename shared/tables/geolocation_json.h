@@ -53,6 +53,7 @@ Report ParseGeolocationRequest(std::string_view json_text, const std::string& na
 // tables of one network use "<lac>-<cellId>", tables of several need the long form.
 Report ParseGeolocationRequest(std::string_view json_text, const std::string& name,
                                const std::unordered_set<std::string>& known_cell_ids);
+// "-" reads standard input (named "stdin" in errors).
 Report ReadGeolocationRequestFile(const std::string& path, CellIdForm form = CellIdForm::kShort);
 Report ReadGeolocationRequestFile(const std::string& path,
                                   const std::unordered_set<std::string>& known_cell_ids);

@@ -23,3 +23,7 @@ bimodal_test(fingerprint_test LABEL unit SOURCES fingerprint_test.cc
   DEPS bimodal::localizer_lib bimodal::sim_radio)
 bimodal_test(radio_crossval_realdata_test LABEL realdata SOURCES radio_crossval_realdata_test.cc
   DEPS bimodal::eval_radio bimodal::eval bimodal::localizer_lib)
+bimodal_test(particle_filter_test LABEL unit SOURCES particle_filter_test.cc
+  DEPS bimodal::localizer_lib)
+bimodal_test(fusion_test LABEL unit SOURCES fusion_test.cc
+  DEPS bimodal::localizer_lib)

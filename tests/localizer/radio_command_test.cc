@@ -42,6 +42,25 @@ std::vector<nlohmann::json> ReadJsonLines(const std::string& text) {
   return lines;
 }
 
+// Rows "<prefix>,<cell>,<rss>" of the powers the default model (P0 15 dBm,
+// n 3.5, masts 30 m above a 1.5 m phone) gives at `phone` (ENU metres about
+// the square's centre, 31.2905 N 121.2100 E), without shadowing.
+std::string NoiselessRows(const std::string& prefix, const Eigen::Vector3d& phone) {
+  const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
+  std::string rows;
+  for (const auto& [id, lat, lon] : {std::tuple{'a', 31.2950, 121.2050},
+                                     {'b', 31.2950, 121.2150},
+                                     {'c', 31.2860, 121.2050},
+                                     {'d', 31.2840, 121.2180}}) {
+    const Eigen::Vector3d offset = phone - frame.ToEnu(Geodetic{lat, lon, 0.0});
+    char row[48];
+    std::snprintf(row, sizeof(row), ",%c,%.2f\n", id,
+                  15.0 - 35.0 * std::log10(std::hypot(offset.head<2>().norm(), 28.5)));
+    rows += prefix + row;
+  }
+  return rows;
+}
+
 TEST(RadioCommandTest, PlacesEveryReportAndSaysWhyWhenItCannot) {
   testing::TempDir dir;
   testing::WriteTextFile(dir.File("cells.csv"), kCells);
@@ -49,17 +68,7 @@ TEST(RadioCommandTest, PlacesEveryReportAndSaysWhyWhenItCannot) {
   // 300 m north-west of the square's centre, without shadowing.
   const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
   const Eigen::Vector3d phone(-212.0, 212.0, 0.0);
-  std::string r1;
-  for (const auto& [id, lat, lon] : {std::tuple{'a', 31.2950, 121.2050},
-                                     {'b', 31.2950, 121.2150},
-                                     {'c', 31.2860, 121.2050},
-                                     {'d', 31.2840, 121.2180}}) {
-    const Eigen::Vector3d offset = phone - frame.ToEnu(Geodetic{lat, lon, 0.0});
-    char row[64];
-    std::snprintf(row, sizeof(row), "r1,t,1,%c,%.2f\n", id,
-                  15.0 - 35.0 * std::log10(std::hypot(offset.head<2>().norm(), 28.5)));
-    r1 += row;
-  }
+  const std::string r1 = NoiselessRows("r1,t,1", phone);
   const Geodetic phone_position = frame.ToGeodetic(phone);
   testing::WriteTextFile(dir.File("reports.csv"),
                          "report_id,track_id,time_s,cell_id,rss_dbm\n" + r1 +
@@ -356,6 +365,63 @@ TEST(RadioCommandTest, FingerprintFromDriveTestsPlacesReportsAndRefusesABrokenFi
   EXPECT_THAT(broken.err, HasSubstr("broken.fp"));
   EXPECT_THAT(broken.err, HasSubstr("checksum mismatch"));
   EXPECT_EQ(ReadFileToString(dir.File("results.jsonl")), before);
+}
+
+// `localizer locate` on radio alone (issue 10): single reports and a
+// tracked phone, the statuses, and the refusals with their exit codes; a
+// failed run leaves an existing result alone.
+TEST(RadioCommandTest, LocateFusesReportsAloneAndTracked) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.File("cells.csv"), kCells);
+  // A phone walking north at 1 m/s from the square's centre; the powers of
+  // the default model without shadowing, one report per 2 s.
+  const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
+  std::string reports = "report_id,track_id,time_s,cell_id,rss_dbm\n";
+  for (int k = 0; k < 10; ++k) {
+    reports += NoiselessRows("k" + std::to_string(k) + ",walk," + std::to_string(2 * k),
+                             Eigen::Vector3d(0.0, 2.0 * k, 0.0));
+  }
+  reports += "lost,,,x,-70\n";  // no known cell: failed
+  testing::WriteTextFile(dir.File("reports.csv"), reports);
+  const std::string inputs =
+      " -q --cells " + dir.File("cells.csv") + " --reports " + dir.File("reports.csv");
+  for (const std::string mode : {"", " --track"}) {
+    const auto run = RunProjectCommand("localizer", "locate" + inputs + mode);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const std::vector<nlohmann::json> results = ReadJsonLines(run.out);
+    ASSERT_EQ(results.size(), 11u) << mode;
+    for (int k = 0; k < 10; ++k) {
+      const nlohmann::json& r = results[static_cast<size_t>(k)];
+      EXPECT_EQ(r["status"], "ok") << mode << r.dump();
+      EXPECT_EQ(r["modalities_used"], nlohmann::json::array({"radio"}));
+      const Geodetic at{r["location"]["lat"], r["location"]["lng"], 0.0};
+      // Noise-free powers: the default model's 6 dB sigma makes a radius of
+      // about a hundred metres; the estimate is well inside it.
+      const double error = (frame.ToEnu(at) - Eigen::Vector3d(0.0, 2.0 * k, 0.0)).norm();
+      EXPECT_LT(error, r["accuracy"].get<double>()) << mode << k;
+      EXPECT_GE(r["filter"]["iterations"].get<int>(), 1);
+      EXPECT_EQ(r["filter"]["restarted"], mode.empty() || k == 0) << mode << k;
+    }
+    EXPECT_EQ(results[10]["status"], "failed");
+    // Same seed, same bytes.
+    EXPECT_EQ(RunProjectCommand("localizer", "locate" + inputs + mode).out, run.out) << mode;
+  }
+  // Refusals: exit 2 (command line) and 5 (option out of range); the
+  // existing result stays.
+  testing::WriteTextFile(dir.File("kept.jsonl"), "kept\n");
+  for (const auto& [arguments, code, fragment] :
+       {std::tuple<std::string, int, std::string>{"locate -q --reports " + dir.File("reports.csv"),
+                                                  2, "reports need --cells"},
+        {"locate" + inputs + " --radio-method knn", 2, "needs --fingerprint"},
+        {"locate" + inputs + " --radio-method nope", 2, "unknown --radio-method"},
+        {"locate" + inputs + " --particles 3", 5, "particles"},
+        {"locate" + inputs + " --threshold -1", 5, "error_mean_threshold_m"},
+        {"locate -q --cells " + dir.File("cells.csv"), 2, "give reports"}}) {
+    const auto run = RunProjectCommand("localizer", arguments + " -o " + dir.File("kept.jsonl"));
+    EXPECT_EQ(run.exit_code, code) << arguments << "\n" << run.err;
+    EXPECT_THAT(run.err, HasSubstr(fragment)) << arguments;
+    EXPECT_EQ(ReadFileToString(dir.File("kept.jsonl")), "kept\n") << arguments;
+  }
 }
 
 }  // namespace

@@ -1,0 +1,25 @@
+// What the localizer's commands share on the command line: the duplicate
+// cells option, and a shot loaded with errors that name its CSV row.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "localizer/shot.h"
+#include "shared/map/map.h"
+#include "shared/tables/reports.h"
+#include "shared/tables/shots.h"
+
+namespace bimodal {
+
+// --duplicate-cells (inspect, radio, calibrate, fingerprint, locate).
+void AddDuplicateCellsOption(CLI::App& command, std::string& value);
+DuplicateCells ParseDuplicateCells(const std::string& value);
+
+// The shot of `record`; with a `shots_path`, errors about the image also name
+// the CSV's line and field.
+Shot LoadShotOfRecord(const ShotRecord& record, const std::string& shots_path,
+                      const std::string& intrinsics_path, const Map& map);
+
+}  // namespace bimodal

@@ -1,0 +1,516 @@
+#include "localizer/fusion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <utility>
+
+#include <Eigen/Cholesky>
+
+#include "localizer/radio_solve.h"
+#include "shared/util/error.h"
+
+namespace bimodal {
+namespace {
+
+constexpr double kNegativeInfinity = -std::numeric_limits<double>::infinity();
+constexpr double kLog2Pi = 1.8378770664093453;
+
+double BoxArea(const EnuBox& box) {
+  const Eigen::Vector2d size = box.Size();
+  return std::max(size.x(), 1.0) * std::max(size.y(), 1.0);
+}
+
+// A 2D Gaussian with its Cholesky factor, for drawing and densities.
+class Gaussian2d {
+ public:
+  Gaussian2d(const Eigen::Vector2d& mean, const Eigen::Matrix2d& covariance) : mean_(mean) {
+    Eigen::Matrix2d c = 0.5 * (covariance + covariance.transpose());
+    c.diagonal().array() += 1e-12;
+    lower_ = c.llt().matrixL();
+    log_normaliser_ = -kLog2Pi - std::log(lower_(0, 0) * lower_(1, 1));
+  }
+  Eigen::Vector2d Draw(Random& random) const {
+    return mean_ + lower_ * Eigen::Vector2d(random.Normal(0.0, 1.0), random.Normal(0.0, 1.0));
+  }
+  double LogDensity(const Eigen::Vector2d& x) const {
+    const Eigen::Vector2d z = lower_.triangularView<Eigen::Lower>().solve(x - mean_);
+    return log_normaliser_ - 0.5 * z.squaredNorm();
+  }
+
+ private:
+  Eigen::Vector2d mean_;
+  Eigen::Matrix2d lower_;
+  double log_normaliser_ = 0.0;
+};
+
+// The proposal of fresh particles: a flat share over the domain, the
+// candidate poses and the radio fix, their covariances inflated.
+class FreshProposal {
+ public:
+  FreshProposal(const RadioEvidence* radio, const VisionEvidence* vision, const EnuBox& domain,
+                const FusionOptions& options)
+      : domain_(domain), log_area_(std::log(BoxArea(domain))) {
+    const double inflation = options.proposal_inflation * options.proposal_inflation;
+    double vision_total = 0.0;
+    if (vision) {
+      for (const VisualCandidate& c : vision->candidates) vision_total += c.prior;
+    }
+    const bool have_radio = radio && radio->fix.status != RadioStatus::kFailed;
+    const bool have_vision = vision_total > 0.0;
+    double flat = options.proposal_flat_share;
+    double visual = have_vision ? options.proposal_vision_share : 0.0;
+    double radio_share = have_radio ? 1.0 - options.proposal_flat_share - visual : 0.0;
+    const double total = flat + visual + radio_share;
+    flat_share_ = flat / total;
+    if (have_vision) {
+      for (const VisualCandidate& c : vision->candidates) {
+        if (c.prior <= 0.0) continue;
+        shares_.push_back(visual / total * c.prior / vision_total);
+        components_.emplace_back(c.position, inflation * c.covariance);
+      }
+    }
+    if (have_radio) {
+      shares_.push_back(radio_share / total);
+      components_.emplace_back(radio->fix.position_in_enu, inflation * radio->fix.covariance);
+    }
+  }
+
+  Eigen::Vector2d Draw(Random& random) const {
+    double u = random.Uniform() - flat_share_;
+    if (u < 0.0 || components_.empty()) {
+      return {random.Uniform(domain_.min.x(), domain_.max.x()),
+              random.Uniform(domain_.min.y(), domain_.max.y())};
+    }
+    for (size_t k = 0; k + 1 < components_.size(); ++k) {
+      if (u < shares_[k]) return components_[k].Draw(random);
+      u -= shares_[k];
+    }
+    return components_.back().Draw(random);
+  }
+
+  // log q(x).
+  double LogDensity(const Eigen::Vector2d& x) const {
+    std::vector<double> terms = {InBox(domain_, x) ? std::log(flat_share_) - log_area_
+                                                   : kNegativeInfinity};
+    for (size_t k = 0; k < components_.size(); ++k) {
+      terms.push_back(std::log(shares_[k]) + components_[k].LogDensity(x));
+    }
+    return LogSumExp(terms);
+  }
+  // log p_flat(x) - log q(x): the importance weight of a fresh particle.
+  double LogWeight(const Eigen::Vector2d& x) const {
+    if (!InBox(domain_, x)) return kNegativeInfinity;
+    return -log_area_ - LogDensity(x);
+  }
+
+ private:
+  EnuBox domain_;
+  double log_area_;
+  double flat_share_ = 1.0;
+  std::vector<double> shares_;
+  std::vector<Gaussian2d> components_;
+};
+
+// The target of one report's progressive correction (the Model of
+// particle_filter.h). A relocated particle starts from the proposal q, not
+// from the flat prior: its tempering path runs from q to the posterior, its
+// "prior" is q and its likelihood carries the importance weight p_flat / q
+// (a geometric bridge, as in annealed importance sampling; Neal 2001). A
+// start from the flat prior would resample the candidates' few particles
+// away before the vision likelihood could weigh them.
+class EvidenceModel {
+ public:
+  EvidenceModel(const RadioEvidence* radio, double radio_power, const VisionEvidence* vision,
+                const EnuBox& domain, const FusionOptions& options)
+      : radio_(radio && radio->log_likelihood ? radio : nullptr),
+        radio_power_(radio_power),
+        vision_(vision),
+        domain_(domain),
+        options_(options),
+        proposal_(radio, vision, domain, options) {
+    if (!vision_) return;
+    double right = 0.0;
+    for (const VisualCandidate& c : vision_->candidates) {
+      visual_.emplace_back(c.position, c.covariance);
+      log_mode_prior_.push_back(c.prior > 0.0 ? std::log(c.prior) : kNegativeInfinity);
+      right += c.prior;
+    }
+    log_wrong_prior_ = std::log(std::max(1.0 - right, 1e-12));
+    // A wrong fix lands where the phone might be a priori: flat over the
+    // domain. Then a fix's mode odds are the prior's times the ratio of the
+    // radio posterior to the flat prior at the fix, and radio that knows
+    // nothing leaves them at the prior.
+    log_clutter_ = -std::log(BoxArea(domain));
+  }
+
+  double RadioLogLikelihood(const Eigen::Vector2d& x) const {
+    return radio_ ? radio_->log_likelihood(x) : 0.0;
+  }
+  double VisualLogLikelihood(const Eigen::Vector2d& x, int mode) const {
+    if (mode <= 0) return 0.0;
+    return visual_[static_cast<size_t>(mode - 1)].LogDensity(x) - log_clutter_;
+  }
+  double LogModePrior(int mode) const {
+    if (mode < 0) return 0.0;
+    return mode == 0 ? log_wrong_prior_ : log_mode_prior_[static_cast<size_t>(mode - 1)];
+  }
+
+  double LogLikelihood(const FusionParticle& p) const {
+    const double bridge = p.relocated ? proposal_.LogWeight(p.position) : 0.0;
+    return radio_power_ * p.radio_log_likelihood + VisualLogLikelihood(p.position, p.visual) +
+           bridge;
+  }
+  double LogPrior(const FusionParticle& p) const {
+    const double log_prior = LogModePrior(p.visual);
+    if (p.relocated) return log_prior + proposal_.LogDensity(p.position);
+    if (p.velocity.norm() > options_.max_speed_mps) return kNegativeInfinity;
+    const double s = options_.acceleration_sigma_mps2;
+    return log_prior - 0.5 * p.acceleration.squaredNorm() / (s * s);
+  }
+  Eigen::Vector2d Position(const FusionParticle& p) const { return p.position; }
+
+  // Random-walk scales per group of particles (relocated or not, visual
+  // mode): 2.38^2 / 2 of the group's covariance (Roberts et al. 1997), of
+  // the position for relocated particles, of the acceleration for the others.
+  void PrepareMoves(const std::vector<FusionParticle>& cloud) {
+    std::map<std::pair<bool, int>, std::vector<Eigen::Vector2d>> groups;
+    for (const FusionParticle& p : cloud) {
+      groups[{p.relocated, p.visual}].push_back(p.relocated ? p.position : p.acceleration);
+    }
+    scales_.clear();
+    for (const auto& [key, values] : groups) {
+      const std::vector<double> equal(values.size(), 1.0);
+      Eigen::Vector2d mean;
+      Eigen::Matrix2d covariance;
+      WeightedMoments(values, equal, &mean, &covariance);
+      const double floor = key.first ? 0.01 : 0.01 * options_.acceleration_sigma_mps2;
+      covariance.diagonal().array() += floor * floor;
+      scales_[key] = Eigen::Matrix2d((2.38 * 2.38 / 2.0 * covariance).llt().matrixL());
+    }
+  }
+
+  FusionParticle Propose(const FusionParticle& p, Random& random) const {
+    FusionParticle q = p;
+    const auto found = scales_.find({p.relocated, p.visual});
+    const Eigen::Vector2d step =
+        found->second * Eigen::Vector2d(random.Normal(0.0, 1.0), random.Normal(0.0, 1.0));
+    if (p.relocated) {
+      q.position += step;
+    } else {
+      q.acceleration += step;
+      q.velocity = p.parent_velocity + q.acceleration * p.dt;
+      q.position =
+          p.parent_position + p.parent_velocity * p.dt + 0.5 * q.acceleration * p.dt * p.dt;
+    }
+    q.radio_log_likelihood = RadioLogLikelihood(q.position);
+    return q;
+  }
+
+  void ResampleModes(FusionParticle& p, double power, Random& random) const {
+    if (p.visual < 0) return;
+    std::vector<double> log_p(visual_.size() + 1);
+    for (size_t mode = 0; mode < log_p.size(); ++mode) {
+      const int m = static_cast<int>(mode);
+      log_p[mode] = LogModePrior(m) + power * VisualLogLikelihood(p.position, m);
+    }
+    const std::vector<double> probability = NormalizedWeights(log_p);
+    double u = random.Uniform();
+    p.visual = static_cast<int>(probability.size()) - 1;
+    for (size_t mode = 0; mode < probability.size(); ++mode) {
+      if (u < probability[mode]) {
+        p.visual = static_cast<int>(mode);
+        break;
+      }
+      u -= probability[mode];
+    }
+  }
+
+  int DrawMode(Random& random) const {
+    if (!vision_) return -1;
+    std::vector<double> log_p(visual_.size() + 1);
+    for (size_t mode = 0; mode < log_p.size(); ++mode) log_p[mode] = LogModePrior(int(mode));
+    const std::vector<double> probability = NormalizedWeights(log_p);
+    double u = random.Uniform();
+    for (size_t mode = 0; mode < probability.size(); ++mode) {
+      if (u < probability[mode]) return static_cast<int>(mode);
+      u -= probability[mode];
+    }
+    return static_cast<int>(probability.size()) - 1;
+  }
+
+ private:
+  const RadioEvidence* radio_;
+  double radio_power_;
+  const VisionEvidence* vision_;
+  EnuBox domain_;
+  FusionOptions options_;
+  FreshProposal proposal_;
+  std::vector<Gaussian2d> visual_;
+  std::vector<double> log_mode_prior_;
+  double log_wrong_prior_ = 0.0;
+  double log_clutter_ = 0.0;
+  std::map<std::pair<bool, int>, Eigen::Matrix2d> scales_;
+};
+
+// The smallest radius about `center` holding `coverage` of the weight.
+double WeightedRadius(const std::vector<Eigen::Vector2d>& positions,
+                      const std::vector<double>& weights, const Eigen::Vector2d& center,
+                      double coverage) {
+  std::vector<std::pair<double, double>> by_distance;
+  for (size_t i = 0; i < positions.size(); ++i) {
+    if (weights[i] > 0.0) by_distance.emplace_back((positions[i] - center).norm(), weights[i]);
+  }
+  std::sort(by_distance.begin(), by_distance.end());
+  double total = 0.0;
+  for (const auto& [distance, weight] : by_distance) total += weight;
+  double sum = 0.0;
+  for (const auto& [distance, weight] : by_distance) {
+    sum += weight;
+    if (sum >= coverage * total) return distance;
+  }
+  return by_distance.empty() ? 0.0 : by_distance.back().first;
+}
+
+}  // namespace
+
+void FusionOptions::Check() const {
+  CheckOption(particles >= 10, "fusion particles must be >= 10");
+  CheckOption(min_particles >= 10 && min_particles <= particles,
+              "fusion min_particles must be in [10, particles]");
+  CheckOption(kld_bin_m > 0.0, "fusion kld_bin_m must be > 0");
+  CheckOption(kld_epsilon > 0.0 && kld_z > 0.0, "fusion kld_epsilon and kld_z must be > 0");
+  correction.Check();
+  CheckOption(proposal_flat_share > 0.0 && proposal_vision_share >= 0.0 &&
+                  proposal_flat_share + proposal_vision_share < 1.0,
+              "fusion proposal shares must be > 0 (flat), >= 0 (vision), and sum below 1");
+  CheckOption(proposal_inflation >= 1.0, "fusion proposal_inflation must be >= 1");
+  CheckOption(vision_prior_accepted > 0.0 && vision_prior_accepted < 1.0 &&
+                  vision_prior_rejected >= 0.0 && vision_prior_rejected < 1.0,
+              "fusion vision priors must be in (0, 1) (accepted) and [0, 1) (rejected)");
+  CheckOption(min_vision_sigma_m > 0.0, "fusion min_vision_sigma_m must be > 0");
+  CheckOption(domain_margin_m >= 0.0, "fusion domain_margin_m must be >= 0");
+  CheckOption(coverage > 0.0 && coverage < 1.0, "fusion coverage must be in (0, 1)");
+  CheckOption(acceleration_sigma_mps2 > 0.0 && max_speed_mps > 0.0 &&
+                  initial_speed_sigma_mps >= 0.0 && max_gap_s > 0.0,
+              "fusion motion options must be > 0");
+  CheckOption(relocation_share >= 0.0 && relocation_share < 1.0,
+              "fusion relocation_share must be in [0, 1)");
+  CheckOption(track_radio_power > 0.0 && track_radio_power <= 1.0,
+              "fusion track_radio_power must be in (0, 1]");
+}
+
+EnuBox EvidenceDomain(const RadioEvidence* radio, const VisionEvidence* vision, double margin_m) {
+  bool any = false;
+  EnuBox box;
+  const auto grow = [&](const Eigen::Vector2d& low, const Eigen::Vector2d& high) {
+    box.min = any ? box.min.cwiseMin(low) : low;
+    box.max = any ? box.max.cwiseMax(high) : high;
+    any = true;
+  };
+  if (radio && radio->log_likelihood) grow(radio->area.min, radio->area.max);
+  if (vision) {
+    for (const VisualCandidate& c : vision->candidates) {
+      const Eigen::Vector2d reach(3.0 * std::sqrt(c.covariance(0, 0)),
+                                  3.0 * std::sqrt(c.covariance(1, 1)));
+      grow(c.position - reach, c.position + reach);
+    }
+  }
+  box.min.array() -= margin_m;
+  box.max.array() += margin_m;
+  return box;
+}
+
+FusionFilter::FusionFilter(const FusionOptions& options)
+    : options_(options), random_(options.seed) {
+  options_.Check();
+}
+
+void FusionFilter::DrawFresh(const RadioEvidence* radio, const VisionEvidence* vision,
+                             const EnuBox& domain, size_t count) {
+  const FreshProposal proposal(radio, vision, domain, options_);
+  const EvidenceModel model(radio, 1.0, vision, domain, options_);
+  particles_.assign(count, FusionParticle());
+  log_weights_.assign(count, 0.0);
+  for (size_t i = 0; i < count; ++i) {
+    FusionParticle& p = particles_[i];
+    p.position = proposal.Draw(random_);
+    p.velocity = Eigen::Vector2d(random_.Normal(0.0, options_.initial_speed_sigma_mps),
+                                 random_.Normal(0.0, options_.initial_speed_sigma_mps));
+    p.relocated = true;
+    p.visual = model.DrawMode(random_);
+    p.radio_log_likelihood = model.RadioLogLikelihood(p.position);
+  }
+}
+
+void FusionFilter::Predict(double dt, const RadioEvidence* radio, const VisionEvidence* vision,
+                           const EnuBox& domain) {
+  const std::vector<FusionParticle> parents = particles_;  // equal weights (resampled)
+  std::vector<size_t> order(parents.size());
+  std::iota(order.begin(), order.end(), 0);
+  for (size_t i = order.size(); i > 1; --i) {
+    std::swap(order[i - 1], order[static_cast<size_t>(random_.UniformInt(0, int64_t(i) - 1))]);
+  }
+  const bool can_relocate = (radio && radio->log_likelihood) || vision;
+  const FreshProposal proposal(radio, vision, domain, options_);
+  const EvidenceModel model(radio, 1.0, vision, domain, options_);
+  const auto max_count = static_cast<size_t>(options_.particles);
+  const auto min_count = static_cast<size_t>(options_.min_particles);
+  particles_.clear();
+  log_weights_.clear();
+  std::map<std::pair<int64_t, int64_t>, int> bins;
+  const double s = options_.acceleration_sigma_mps2;
+  while (particles_.size() < max_count) {
+    if (options_.adaptive && particles_.size() >= min_count &&
+        particles_.size() >= KldSampleSize(bins.size(), options_.kld_epsilon, options_.kld_z)) {
+      break;
+    }
+    FusionParticle p;
+    if (can_relocate && random_.Uniform() < options_.relocation_share) {
+      p.position = proposal.Draw(random_);
+      p.velocity = Eigen::Vector2d(random_.Normal(0.0, options_.initial_speed_sigma_mps),
+                                   random_.Normal(0.0, options_.initial_speed_sigma_mps));
+      p.relocated = true;
+    } else {
+      const FusionParticle& parent = parents[order[particles_.size() % order.size()]];
+      p.parent_position = parent.position;
+      p.parent_velocity = parent.velocity;
+      p.dt = dt;
+      p.relocated = false;
+      // The truncated Gaussian acceleration: redraw while the speed exceeds
+      // the bound; a parent that cannot stay within it (after 20 tries)
+      // brakes to rest.
+      for (int attempt = 0;; ++attempt) {
+        p.acceleration = Eigen::Vector2d(random_.Normal(0.0, s), random_.Normal(0.0, s));
+        p.velocity = parent.velocity + p.acceleration * dt;
+        if (p.velocity.norm() <= options_.max_speed_mps) break;
+        if (attempt == 20) {
+          p.acceleration =
+              dt > 0.0 ? Eigen::Vector2d(-parent.velocity / dt) : Eigen::Vector2d::Zero();
+          p.velocity = parent.velocity + p.acceleration * dt;
+          break;
+        }
+      }
+      p.position = parent.position + parent.velocity * dt + 0.5 * p.acceleration * dt * dt;
+    }
+    p.visual = model.DrawMode(random_);
+    p.radio_log_likelihood = model.RadioLogLikelihood(p.position);
+    particles_.push_back(p);
+    log_weights_.push_back(0.0);  // each particle drawn from its own start (EvidenceModel)
+    ++bins[{static_cast<int64_t>(std::floor(p.position.x() / options_.kld_bin_m)),
+            static_cast<int64_t>(std::floor(p.position.y() / options_.kld_bin_m))}];
+  }
+}
+
+FusionEstimate FusionFilter::Update(std::optional<double> time_s, const RadioEvidence* radio,
+                                    const VisionEvidence* vision) {
+  FusionEstimate estimate;
+  const bool have_radio = radio && radio->log_likelihood;
+  if (vision && vision->candidates.empty()) vision = nullptr;
+  const EnuBox domain = EvidenceDomain(radio, vision, options_.domain_margin_m);
+  const bool fresh = particles_.empty() || !time_s || !last_time_s_ || *time_s < *last_time_s_ ||
+                     *time_s - *last_time_s_ > options_.max_gap_s;
+  if (fresh && !have_radio && !vision) {
+    estimate.reason = "no known cell and no posed shot";
+    particles_.clear();
+    last_time_s_.reset();
+    return estimate;
+  }
+  if (fresh) {
+    DrawFresh(radio, vision, domain, static_cast<size_t>(options_.particles));
+    estimate.restarted = true;
+  } else {
+    Predict(*time_s - *last_time_s_, radio, vision, domain);
+  }
+  last_time_s_ = time_s;
+  estimate.radio_used = have_radio;
+  estimate.vision_used = vision != nullptr;
+  const double radio_power = time_s ? options_.track_radio_power : 1.0;
+  EvidenceModel model(radio, radio_power, vision, domain, options_);
+  CorrectionReport report;
+  if (have_radio || vision) {
+    report = ProgressiveCorrection(particles_, log_weights_, model, options_.correction, random_);
+  } else {
+    // No evidence: the prediction is the estimate.
+    report.weights = NormalizedWeights(log_weights_);
+    for (const FusionParticle& p : particles_) report.positions.push_back(p.position);
+    WeightedMoments(report.positions, report.weights, &report.mean, &report.covariance);
+  }
+  if (report.degenerate) {
+    estimate.reason = "the evidence is impossible under the prior (every particle weighs 0)";
+    particles_.clear();
+    last_time_s_.reset();
+    return estimate;
+  }
+  estimate.weighted_mean = report.mean;
+  estimate.particles = static_cast<int>(particles_.size());
+  estimate.iterations = report.steps;
+  estimate.powers = report.powers;
+  estimate.error_means = report.error_means;
+  estimate.acceptance = report.acceptance;
+  estimate.log_evidence = report.log_evidence;
+  estimate.cloud = std::move(report.positions);
+  estimate.cloud_weights = std::move(report.weights);
+  // From the resampled, moved cloud (equal weights): the modes' posterior,
+  // and the estimate as the mean of the particles in the most probable
+  // visual mode (eq. 9 given the mode: a mixture's overall mean can lie
+  // between a right fix and the radio's place, where the phone is not);
+  // covariance and radius about it hold all the particles.
+  std::map<int, int> modes;
+  int relocated = 0;
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+  for (const FusionParticle& p : particles_) {
+    ++modes[p.visual];
+    relocated += p.relocated ? 1 : 0;
+    velocity += p.velocity;
+  }
+  const double n = static_cast<double>(std::max<size_t>(particles_.size(), 1));
+  estimate.velocity = velocity / n;
+  estimate.relocated_share = relocated / n;
+  const int mode = std::max_element(modes.begin(), modes.end(), [](const auto& a, const auto& b) {
+                     return a.second < b.second;
+                   })->first;
+  std::vector<Eigen::Vector2d> positions;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int in_mode = 0;
+  for (const FusionParticle& p : particles_) {
+    positions.push_back(p.position);
+    if (p.visual != mode) continue;
+    sum += p.position;
+    ++in_mode;
+  }
+  estimate.position_in_enu = sum / std::max(in_mode, 1);
+  estimate.covariance.setZero();
+  for (const Eigen::Vector2d& x : positions) {
+    estimate.covariance +=
+        (x - estimate.position_in_enu) * (x - estimate.position_in_enu).transpose();
+  }
+  estimate.covariance /= n;
+  estimate.radius_m = WeightedRadius(positions, std::vector<double>(positions.size(), 1.0),
+                                     estimate.position_in_enu, options_.coverage);
+  if (vision) {
+    int right = 0;
+    for (const auto& [m, count] : modes) right += m >= 1 ? count : 0;
+    estimate.vision_right_probability = right / n;
+    if (mode >= 1) estimate.vision_place = vision->candidates[static_cast<size_t>(mode - 1)].place;
+  }
+  const bool vision_decides = mode >= 1;
+  if (!have_radio && !vision) {
+    estimate.status = "predicted";
+    estimate.reason = "no evidence at this report: the motion model's prediction";
+  } else if (!vision_decides && have_radio && radio->fix.status == RadioStatus::kCoarse &&
+             estimate.restarted) {
+    estimate.status = "coarse";
+    estimate.reason = radio->fix.reason;
+  } else if (!vision_decides && !have_radio) {
+    estimate.status = "coarse";
+    estimate.reason = "the shot's fix is probably wrong, and there is no radio evidence";
+  } else {
+    estimate.status = "ok";
+  }
+  return estimate;
+}
+
+}  // namespace bimodal

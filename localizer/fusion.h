@@ -1,0 +1,189 @@
+// Bimodal fusion (paper 3.3, eq. 7-9; issue 10): a particle filter with
+// hybrid particles that fuses a report's radio likelihood with the candidate
+// poses of a shot, for one shot or a phone tracked over its reports.
+//
+// A particle is a continuous state (ENU position and velocity, m and m/s, in
+// the radio setup's frame) and two modal states:
+//   visual      which account of the shot is true: -1 no shot with this
+//               report; 0 the shot's fix is wrong (a wrong place, or
+//               occluded: the candidates are clutter, as likely anywhere
+//               the phone may be, flat over the domain; so the radio, by its
+//               posterior against that flat prior at a fix, raises or lowers
+//               the fix's prior odds, and radio that knows nothing leaves
+//               them); k >= 1 candidate place k - 1 is right, and the phone
+//               is where its pose puts it (a Gaussian with the pose's
+//               covariance). Its prior: P(k) = prior_right * the place's
+//               probability among the posed places (prior_right by whether
+//               vision accepted or rejected the shot), P(0) the rest. It is
+//               drawn afresh at every shot (a shot's error does not persist
+//               to the next: the transition matrix has every row equal to
+//               the prior), and given the position by a Gibbs draw after
+//               every move.
+//   relocated   whether the phone's state was drawn afresh at this report,
+//               flat over the evidence's domain, instead of moved on by the
+//               motion model: the first report of a track (and of a single
+//               shot) always, after that with probability `relocation_share`
+//               (the transition continuing -> relocated; relocated ->
+//               continuing is certain at the next report). It is the
+//               filter's recovery from a wrong track: random-particle
+//               injection as in augmented Monte Carlo localization, but
+//               with importance weights that keep the posterior exact.
+// The radio regime (line of sight or not) is not a mode here: the radio
+// likelihoods already carry outliers per link and a common offset per report
+// (fingerprint.h), and the fingerprint learns a place's NLOS loss itself.
+//
+// Motion (tracking): constant velocity, the acceleration constant over each
+// interval and Gaussian (acceleration_sigma per axis), the speed at most
+// max_speed (a truncated prior); a gap longer than max_gap_s starts again.
+//
+// Each report's evidence is applied by progressive correction
+// (particle_filter.h): the proposal of fresh particles is a mixture of the
+// radio fix (its covariance inflated), the candidate poses (theirs
+// inflated) and a flat share over the domain, with weights p(x) / q(x), so
+// that a right visual fix is never missed and a wrong one costs nothing.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "localizer/particle_filter.h"
+#include "localizer/radio_estimators.h"
+#include "localizer/radio_problem.h"
+#include "shared/util/random.h"
+
+namespace bimodal {
+
+struct FusionOptions {
+  int particles = 1000;     // drawn for a fresh cloud; the most when adaptive
+  int min_particles = 100;  // the fewest KLD sampling keeps
+  bool adaptive = true;     // KLD sampling of the count when tracking
+  double kld_bin_m = 2.0;   // histogram bin (m) of KLD sampling
+  double kld_epsilon = 0.05;
+  double kld_z = 2.326;  // delta = 0.01
+  ProgressiveCorrectionOptions correction;
+  // Proposal of fresh particles: shares of the flat and the visual parts
+  // (the radio fix takes the rest), and the factor on the components' sigmas.
+  double proposal_flat_share = 0.1;
+  double proposal_vision_share = 0.5;
+  double proposal_inflation = 2.0;
+  // P(the shot's best place is right) when vision accepted / rejected it.
+  double vision_prior_accepted = 0.9;
+  double vision_prior_rejected = 0.3;
+  double min_vision_sigma_m = 0.05;  // floor of a pose's horizontal sigma
+  // The domain (flat prior) is the radio search area and every candidate
+  // pose, grown by this much (m).
+  double domain_margin_m = 50.0;
+  double coverage = 0.95;  // share of estimates the radius should hold
+  // Tracking.
+  double acceleration_sigma_mps2 = 1.5;
+  double max_speed_mps = 40.0;
+  double initial_speed_sigma_mps = 5.0;  // of fresh particles' velocity, per axis
+  double max_gap_s = 60.0;
+  double relocation_share = 0.02;
+  // The radio likelihood raised to this power when tracking: consecutive
+  // reports share their shadowing, so n of them carry less than n reports'
+  // evidence (1: independent).
+  double track_radio_power = 1.0;
+  uint64_t seed = 1;
+
+  void Check() const;  // ConfigError naming the field
+};
+
+// One candidate place of the shot, in the radio setup's ENU frame.
+struct VisualCandidate {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();  // m^2
+  double prior = 0.0;                                        // P(visual mode = this candidate)
+  int place = 0;                                             // index into VisionResult::places
+};
+
+struct VisionEvidence {
+  std::vector<VisualCandidate> candidates;
+  bool accepted = false;
+};
+
+struct RadioEvidence {
+  RadioObservation observation;
+  RadioFix fix;  // of the radio estimator; kFailed when no cell is known
+  EnuBox area;   // where the phone can be by radio alone
+  // log p(report | position) up to a constant; empty when no cell is known.
+  std::function<double(const Eigen::Vector2d&)> log_likelihood;
+};
+
+struct FusionEstimate {
+  // "ok", "coarse" (radio alone and coarse), "predicted" (no evidence at this
+  // report: the motion model's prediction) or "failed" (no evidence at all).
+  std::string status = "failed";
+  std::string reason;
+  // The mean of the particles in the most probable visual mode (all of them
+  // without a shot); covariance and radius about it hold the whole cloud.
+  Eigen::Vector2d position_in_enu = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
+  double radius_m = 0.0;  // smallest circle about the estimate holding `coverage` of the cloud
+  Eigen::Vector2d weighted_mean = Eigen::Vector2d::Zero();  // eq. 9 over every mode
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+  int particles = 0;
+  int iterations = 0;  // progressive-correction steps
+  std::vector<double> powers;
+  std::vector<double> error_means;
+  double acceptance = 0.0;
+  double log_evidence = 0.0;
+  bool radio_used = false, vision_used = false;
+  double vision_right_probability = 0.0;  // posterior P(visual mode >= 1)
+  int vision_place = -1;  // the place of the most probable visual mode, or -1 (wrong, no shot)
+  double relocated_share = 0.0;  // posterior weight of relocated particles
+  bool restarted = false;        // a fresh cloud (first report or a gap)
+  // The weighted cloud behind the estimate (for drawing).
+  std::vector<Eigen::Vector2d> cloud;
+  std::vector<double> cloud_weights;
+};
+
+struct FusionParticle {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+  // Motion particles: the parent's state and the interval's acceleration.
+  Eigen::Vector2d parent_position = Eigen::Vector2d::Zero();
+  Eigen::Vector2d parent_velocity = Eigen::Vector2d::Zero();
+  Eigen::Vector2d acceleration = Eigen::Vector2d::Zero();
+  double dt = 0.0;
+  bool relocated = true;
+  int visual = -1;
+  double radio_log_likelihood = 0.0;  // at `position`, cached
+};
+
+// The filter of one phone: Update once per report, in time order. A fresh
+// filter per report is the single-shot mode.
+class FusionFilter {
+ public:
+  explicit FusionFilter(const FusionOptions& options);
+
+  // `time_s` orders a track (empty: a fresh cloud every time); `radio` and
+  // `vision` may each be null. Deterministic for the options' seed and the
+  // sequence of calls.
+  FusionEstimate Update(std::optional<double> time_s, const RadioEvidence* radio,
+                        const VisionEvidence* vision);
+
+  const std::vector<FusionParticle>& particles() const { return particles_; }
+
+ private:
+  void DrawFresh(const RadioEvidence* radio, const VisionEvidence* vision, const EnuBox& domain,
+                 size_t count);
+  void Predict(double dt, const RadioEvidence* radio, const VisionEvidence* vision,
+               const EnuBox& domain);
+
+  FusionOptions options_;
+  Random random_;
+  std::vector<FusionParticle> particles_;
+  std::vector<double> log_weights_;
+  std::optional<double> last_time_s_;
+};
+
+// The domain of the evidence: the radio area and the candidates' 3-sigma
+// boxes, grown by `margin_m`.
+EnuBox EvidenceDomain(const RadioEvidence* radio, const VisionEvidence* vision, double margin_m);
+
+}  // namespace bimodal

@@ -1,0 +1,240 @@
+// The fusion filter (fusion.h) on evidence of known shape: a Gaussian radio
+// likelihood (sigma 30 m) and visual candidates (sigma 0.3 m), single shot
+// and tracked, so that the right answers are known in closed form.
+#include "localizer/fusion.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <Eigen/LU>
+
+#include "shared/util/error.h"
+#include "tests/helpers/random.h"
+
+namespace bimodal {
+namespace {
+
+constexpr double kRadioSigma = 30.0;
+
+// Radio evidence centred on `measured` (the likelihood's peak and the fix).
+RadioEvidence Radio(const Eigen::Vector2d& measured, double sigma = kRadioSigma) {
+  RadioEvidence radio;
+  radio.fix.status = RadioStatus::kOk;
+  radio.fix.position_in_enu = measured;
+  radio.fix.covariance = sigma * sigma * Eigen::Matrix2d::Identity();
+  radio.fix.radius_m = 2.4477 * sigma;
+  radio.area = EnuBox{measured.array() - 8.0 * sigma, measured.array() + 8.0 * sigma};
+  radio.log_likelihood = [measured, sigma](const Eigen::Vector2d& x) {
+    return -0.5 * (x - measured).squaredNorm() / (sigma * sigma);
+  };
+  return radio;
+}
+
+VisionEvidence Vision(const Eigen::Vector2d& position, double sigma = 0.3) {
+  VisionEvidence vision;
+  vision.accepted = true;
+  VisualCandidate candidate;
+  candidate.position = position;
+  candidate.covariance = sigma * sigma * Eigen::Matrix2d::Identity();
+  candidate.prior = 0.9;
+  vision.candidates.push_back(candidate);
+  return vision;
+}
+
+FusionEstimate Single(const RadioEvidence* radio, const VisionEvidence* vision, uint64_t seed = 1) {
+  FusionOptions options;
+  options.seed = seed;
+  FusionFilter filter(options);
+  return filter.Update(std::nullopt, radio, vision);
+}
+
+TEST(FusionTest, RadioAloneGivesTheRadioPosterior) {
+  const RadioEvidence radio = Radio({100.0, 50.0});
+  const FusionEstimate e = Single(&radio, nullptr);
+  EXPECT_EQ(e.status, "ok");
+  EXPECT_TRUE(e.radio_used);
+  EXPECT_FALSE(e.vision_used);
+  // 1000 particles: the mean's standard error is about 1 m.
+  EXPECT_NEAR((e.position_in_enu - Eigen::Vector2d(100.0, 50.0)).norm(), 0.0, 4.0);
+  // Posterior sigma 30 m per axis: covariance 900, the 95% circle 73.4 m.
+  EXPECT_NEAR(e.covariance(0, 0), 900.0, 150.0);
+  EXPECT_NEAR(e.radius_m, 2.4477 * kRadioSigma, 8.0);
+  EXPECT_GE(e.iterations, 1);
+}
+
+TEST(FusionTest, ARightVisualFixWins) {
+  // The fix 14 m from the radio peak, well inside its spread.
+  const RadioEvidence radio = Radio({100.0, 50.0});
+  const VisionEvidence vision = Vision({110.0, 40.0});
+  const FusionEstimate e = Single(&radio, &vision);
+  EXPECT_EQ(e.status, "ok");
+  EXPECT_GT(e.vision_right_probability, 0.95);
+  EXPECT_EQ(e.vision_place, 0);
+  // Posterior: the fix's 0.3 m sigma, barely moved by the 30 m radio (the
+  // right mode's mean; 0.01 m standard error). The wrong mode keeps 0.2%:
+  // odds 0.9 / 0.1 times the radio posterior over the flat prior at the
+  // fix, 0.90 / (2 pi 30^2) * 580^2 = 59.5, make 536 to 1.
+  EXPECT_NEAR((e.position_in_enu - Eigen::Vector2d(110.0, 40.0)).norm(), 0.0, 0.05);
+  EXPECT_LT(e.radius_m, 1.5);
+  EXPECT_GT(e.radius_m, 0.4);
+}
+
+TEST(FusionTest, AWrongVisualFixFarAwayIsRejected) {
+  // 300 m from the radio peak: 10 radio sigmas.
+  const RadioEvidence radio = Radio({100.0, 50.0});
+  const VisionEvidence vision = Vision({400.0, 50.0});
+  const FusionEstimate e = Single(&radio, &vision);
+  EXPECT_LT(e.vision_right_probability, 0.05);
+  EXPECT_NEAR((e.position_in_enu - Eigen::Vector2d(100.0, 50.0)).norm(), 0.0, 6.0);
+  EXPECT_NEAR(e.radius_m, 2.4477 * kRadioSigma, 12.0);
+}
+
+TEST(FusionTest, VisionAloneAndNoEvidence) {
+  // Without radio, the odds stay at the prior (0.9 right); the estimate is
+  // the right mode's mean (0.3 m sigma, 900 particles: 0.01 m standard
+  // error), the radius holds the wrong mode's 10% spread over the domain
+  // too, so it is tens of metres. The wrong mode's share is carried by the
+  // proposal's flat sixth (about 170 particles, weighted), so its error is
+  // about three times the binomial 0.01: 0.06 allows two of those.
+  const VisionEvidence vision = Vision({10.0, 20.0});
+  const FusionEstimate e = Single(nullptr, &vision);
+  EXPECT_EQ(e.status, "ok");
+  EXPECT_NEAR(e.vision_right_probability, 0.9, 0.06);
+  EXPECT_NEAR((e.position_in_enu - Eigen::Vector2d(10.0, 20.0)).norm(), 0.0, 0.05);
+  EXPECT_GT(e.radius_m, 10.0);
+  const FusionEstimate none = Single(nullptr, nullptr);
+  EXPECT_EQ(none.status, "failed");
+  EXPECT_FALSE(none.reason.empty());
+}
+
+TEST(FusionTest, SameSeedSameEstimate) {
+  const RadioEvidence radio = Radio({100.0, 50.0});
+  const VisionEvidence vision = Vision({110.0, 40.0});
+  const FusionEstimate a = Single(&radio, &vision, 5);
+  const FusionEstimate b = Single(&radio, &vision, 5);
+  EXPECT_EQ(a.position_in_enu, b.position_in_enu);
+  EXPECT_EQ(a.radius_m, b.radius_m);
+  EXPECT_EQ(a.cloud, b.cloud);
+  EXPECT_NE(Single(&radio, &vision, 6).position_in_enu, a.position_in_enu);
+}
+
+// The Kalman filter of the same constant-velocity model (piecewise-constant
+// acceleration, Bar-Shalom et al. 2001, 6.3.2) on position measurements: the
+// optimum the particle filter should come close to.
+class KalmanTrack {
+ public:
+  KalmanTrack(double acceleration_sigma, double measurement_sigma)
+      : q_(acceleration_sigma * acceleration_sigma), r_(measurement_sigma * measurement_sigma) {}
+  Eigen::Vector2d Update(double dt, const Eigen::Vector2d& z) {
+    if (!started_) {
+      x_ << z, 0.0, 0.0;
+      p_.setZero();
+      p_.diagonal() << r_, r_, 25.0, 25.0;  // the filter's 5 m/s initial speed sigma
+      started_ = true;
+      return z;
+    }
+    Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
+    f(0, 2) = f(1, 3) = dt;
+    Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
+    g(0, 0) = g(1, 1) = 0.5 * dt * dt;
+    g(2, 0) = g(3, 1) = dt;
+    x_ = f * x_;
+    p_ = f * p_ * f.transpose() + q_ * g * g.transpose();
+    Eigen::Matrix<double, 2, 4> h = Eigen::Matrix<double, 2, 4>::Zero();
+    h(0, 0) = h(1, 1) = 1.0;
+    const Eigen::Matrix2d s = h * p_ * h.transpose() + r_ * Eigen::Matrix2d::Identity();
+    const Eigen::Matrix<double, 4, 2> k = p_ * h.transpose() * s.inverse();
+    x_ += k * (z - h * x_);
+    p_ = (Eigen::Matrix4d::Identity() - k * h) * p_;
+    return x_.head<2>();
+  }
+
+ private:
+  double q_, r_;
+  bool started_ = false;
+  Eigen::Vector4d x_;
+  Eigen::Matrix4d p_;
+};
+
+TEST(FusionTest, TrackingComesCloseToTheKalmanFilter) {
+  // A phone driving east at 10 m/s and turning, a report every 2 s, radio
+  // noise 30 m per axis: linear and Gaussian, where the Kalman filter of the
+  // same motion model is optimal.
+  Random random = testing::TestRandom();
+  FusionOptions options;
+  options.seed = 3;
+  FusionFilter filter(options);
+  KalmanTrack kalman(options.acceleration_sigma_mps2, kRadioSigma);
+  double single_sq = 0.0, tracked_sq = 0.0, kalman_sq = 0.0;
+  int scored = 0, covered = 0;
+  Eigen::Vector2d truth = Eigen::Vector2d::Zero(), velocity(10.0, 0.0);
+  for (int k = 0; k < 150; ++k) {
+    const double t = 2.0 * k;
+    if (k > 0) {
+      const Eigen::Vector2d a(random.Normal(0.0, 1.0), random.Normal(0.0, 1.0));
+      truth += velocity * 2.0 + 0.5 * a * 4.0;
+      velocity += a * 2.0;
+    }
+    const Eigen::Vector2d measured =
+        truth + Eigen::Vector2d(random.Normal(0.0, kRadioSigma), random.Normal(0.0, kRadioSigma));
+    const RadioEvidence radio = Radio(measured);
+    const FusionEstimate e = filter.Update(t, &radio, nullptr);
+    const Eigen::Vector2d optimum = kalman.Update(2.0, measured);
+    ASSERT_EQ(e.status, "ok") << k;
+    EXPECT_EQ(e.restarted, k == 0);
+    if (k < 10) continue;  // the start-up
+    single_sq += (measured - truth).squaredNorm();
+    tracked_sq += (e.position_in_enu - truth).squaredNorm();
+    kalman_sq += (optimum - truth).squaredNorm();
+    covered += (e.position_in_enu - truth).norm() <= e.radius_m ? 1 : 0;
+    ++scored;
+    EXPECT_LE(e.particles, options.particles);
+    EXPECT_GE(e.particles, options.min_particles);
+  }
+  const double single_rms = std::sqrt(single_sq / scored);
+  const double tracked_rms = std::sqrt(tracked_sq / scored);
+  const double kalman_rms = std::sqrt(kalman_sq / scored);
+  const double coverage = static_cast<double>(covered) / scored;
+  std::cout << "[ measured ] single-report RMS " << single_rms << " m, tracked " << tracked_rms
+            << " m, Kalman " << kalman_rms << " m; coverage " << coverage << "\n";
+  // Within 15% of the optimum (1000 particles, KLD sampling, the speed bound
+  // and the relocation share cost a little), and its radius honest.
+  EXPECT_LT(tracked_rms, 1.15 * kalman_rms);
+  EXPECT_GE(coverage, 0.9);
+  EXPECT_LE(coverage, 0.99);
+}
+
+TEST(FusionTest, TrackingRecoversAfterAJump) {
+  // The phone jumps 2 km (a wrong track, or a handover to a far cell): the
+  // relocation mode brings the cloud there within a few reports.
+  FusionOptions options;
+  FusionFilter filter(options);
+  FusionEstimate e;
+  for (int k = 0; k < 10; ++k) {
+    const RadioEvidence radio = Radio({0.0, 0.0});
+    e = filter.Update(2.0 * k, &radio, nullptr);
+  }
+  int k = 10;
+  for (; k < 20; ++k) {
+    const RadioEvidence radio = Radio({2000.0, 0.0});
+    e = filter.Update(2.0 * k, &radio, nullptr);
+    if ((e.position_in_enu - Eigen::Vector2d(2000.0, 0.0)).norm() < 50.0) break;
+  }
+  EXPECT_LE(k, 12) << "reports to recover";
+}
+
+TEST(FusionTest, BadOptionsAreRefused) {
+  FusionOptions options;
+  options.particles = 5;
+  EXPECT_THROW(FusionFilter{options}, ConfigError);
+  options = FusionOptions();
+  options.proposal_flat_share = 0.0;
+  EXPECT_THROW(FusionFilter{options}, ConfigError);
+  options = FusionOptions();
+  options.correction.target_ess = 1.0;
+  EXPECT_THROW(FusionFilter{options}, ConfigError);
+}
+
+}  // namespace
+}  // namespace bimodal
