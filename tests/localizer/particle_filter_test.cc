@@ -102,8 +102,7 @@ CorrectionReport Correct(double threshold_m, uint64_t seed, std::vector<Eigen::V
   std::vector<double> log_weights(particles.size(), 0.0);
   ProgressiveCorrectionOptions options;
   options.error_mean_threshold_m = threshold_m;
-  const CorrectionReport report =
-      ProgressiveCorrection(particles, log_weights, model, options, random);
+  CorrectionReport report = ProgressiveCorrection(particles, log_weights, model, options, random);
   if (cloud) *cloud = particles;
   return report;
 }
