@@ -274,6 +274,29 @@ double WeightedRadius(const std::vector<Eigen::Vector2d>& positions,
   return by_distance.empty() ? 0.0 : by_distance.back().first;
 }
 
+// The mean of `points` moved towards their densest part: `shifts` times, the
+// mean of the half of the points nearest the current centre (a flat-kernel
+// mean shift whose bandwidth is the median distance; Fukunaga and Hostetler
+// 1975). A radio posterior is skewed, its tail reaching away from the masts,
+// and its mean lies off its bulk; a symmetric one keeps its mean.
+Eigen::Vector2d CentralMean(const std::vector<Eigen::Vector2d>& points, int shifts) {
+  if (points.empty()) return Eigen::Vector2d::Zero();
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : points) center += p;
+  center /= static_cast<double>(points.size());
+  std::vector<std::pair<double, size_t>> by_distance(points.size());
+  for (int shift = 0; shift < shifts; ++shift) {
+    for (size_t i = 0; i < points.size(); ++i) by_distance[i] = {(points[i] - center).norm(), i};
+    const size_t half = (points.size() + 1) / 2;
+    std::nth_element(by_distance.begin(), by_distance.begin() + static_cast<long>(half) - 1,
+                     by_distance.end());
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (size_t k = 0; k < half; ++k) sum += points[by_distance[k].second];
+    center = sum / static_cast<double>(half);
+  }
+  return center;
+}
+
 }  // namespace
 
 void FusionOptions::Check() const {
@@ -293,6 +316,7 @@ void FusionOptions::Check() const {
   CheckOption(min_vision_sigma_m > 0.0, "fusion min_vision_sigma_m must be > 0");
   CheckOption(domain_margin_m >= 0.0, "fusion domain_margin_m must be >= 0");
   CheckOption(coverage > 0.0 && coverage < 1.0, "fusion coverage must be in (0, 1)");
+  CheckOption(estimate_shifts >= 0, "fusion estimate_shifts must be >= 0");
   CheckOption(acceleration_sigma_mps2 > 0.0 && max_speed_mps > 0.0 &&
                   initial_speed_sigma_mps >= 0.0 && max_gap_s > 0.0,
               "fusion motion options must be > 0");
@@ -472,16 +496,12 @@ FusionEstimate FusionFilter::Update(std::optional<double> time_s, const RadioEvi
   const int mode = std::max_element(modes.begin(), modes.end(), [](const auto& a, const auto& b) {
                      return a.second < b.second;
                    })->first;
-  std::vector<Eigen::Vector2d> positions;
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  int in_mode = 0;
+  std::vector<Eigen::Vector2d> positions, in_mode;
   for (const FusionParticle& p : particles_) {
     positions.push_back(p.position);
-    if (p.visual != mode) continue;
-    sum += p.position;
-    ++in_mode;
+    if (p.visual == mode) in_mode.push_back(p.position);
   }
-  estimate.position_in_enu = sum / std::max(in_mode, 1);
+  estimate.position_in_enu = CentralMean(in_mode, options_.estimate_shifts);
   estimate.covariance.setZero();
   for (const Eigen::Vector2d& x : positions) {
     estimate.covariance +=

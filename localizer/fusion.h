@@ -78,6 +78,10 @@ struct FusionOptions {
   // pose, grown by this much (m).
   double domain_margin_m = 50.0;
   double coverage = 0.95;  // share of estimates the radius should hold
+  // The estimate: the mean of the most probable mode's particles, shifted
+  // this many times to the mean of the half nearest it (0: the plain mean,
+  // eq. 9 given the mode).
+  int estimate_shifts = 10;
   // Tracking.
   double acceleration_sigma_mps2 = 1.5;
   double max_speed_mps = 40.0;
@@ -120,7 +124,8 @@ struct FusionEstimate {
   std::string status = "failed";
   std::string reason;
   // The mean of the particles in the most probable visual mode (all of them
-  // without a shot); covariance and radius about it hold the whole cloud.
+  // without a shot), shifted towards their densest half (estimate_shifts);
+  // covariance and radius about it hold the whole cloud.
   Eigen::Vector2d position_in_enu = Eigen::Vector2d::Zero();
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
   double radius_m = 0.0;  // smallest circle about the estimate holding `coverage` of the cloud

@@ -48,8 +48,12 @@ Locator::Locator(const RadioSetup* setup, std::shared_ptr<const FingerprintModel
   }
   if (setup_) {
     frame_.emplace(setup_->frame());
+    // Tracking with a fingerprint defaults to knn: the fix only places fresh
+    // particles there, and the fingerprint's grid posterior costs ten times more.
+    const RadioMethod with_fingerprint =
+        options_.tracking ? RadioMethod::kNearestNeighbours : RadioMethod::kFingerprint;
     const RadioMethod method = options_.radio_method.value_or(
-        fingerprint_ ? RadioMethod::kFingerprint : RadioMethod::kMaximumLikelihood);
+        fingerprint_ ? with_fingerprint : RadioMethod::kMaximumLikelihood);
     estimator_ = MakeAnyRadioEstimator(method, options_.radio, fingerprint_);
   } else if (map_frame_) {
     frame_ = map_frame_;

@@ -29,8 +29,8 @@ namespace bimodal {
 struct LocateOptions {
   FusionOptions fusion;
   RadioEstimatorOptions radio;
-  // The radio fix reported and used by the proposal; default: fingerprint
-  // with a fingerprint, else ml.
+  // The radio fix reported and used by the proposal; default: with a
+  // fingerprint, fingerprint (knn when tracking), else ml.
   std::optional<RadioMethod> radio_method;
   // Retrieval restricted to radius * factor + margin about the radio fix (0:
   // not restricted).

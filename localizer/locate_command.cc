@@ -48,8 +48,8 @@ void AddLocateCommand(CLI::App& app, LocateCommand& c) {
                      "the model's");
   locate->add_option("--radio-method", c.radio_method,
                      "The radio fix reported and proposed from (ml, wnls, circles, strongest, "
-                     "centroid, fingerprint, knn); default fingerprint with --fingerprint, else "
-                     "ml");
+                     "centroid, fingerprint, knn); default with --fingerprint: fingerprint "
+                     "(knn with --track), else ml");
   locate->add_flag("--track", c.options.tracking,
                    "Track each track_id over its reports (time_s) with a constant-velocity "
                    "motion model");

@@ -37,11 +37,14 @@ int Main(int argc, char** argv) {
   std::string output;
   std::string report_path;
   CrossValidationOptions options;
+  std::string track_method;
   app.add_option("--cells", inputs.cells_path, "Cells CSV")->required();
   app.add_option("--reports", inputs.reports_path, "Measurement reports CSV with track_id")
       ->required();
   app.add_option("--truth", truth_path, "Truth CSV: report_id, lat, lon")->required();
   app.add_option("--folds", options.folds, "Folds (track_id mod folds)")->capture_default_str();
+  app.add_option("--fold", options.only_fold, "Run this fold alone (-1: all)")
+      ->capture_default_str();
   app.add_option("--test-every", options.test_every,
                  "Place every n-th test report of a fold (1: all)")
       ->capture_default_str();
@@ -75,6 +78,22 @@ int Main(int argc, char** argv) {
   app.add_option("--methods", methods,
                  "Estimators (default: fingerprint, ml, wnls, circles, knn, strongest, centroid)")
       ->delimiter(',');
+  app.add_flag("--track", options.track,
+               "Also track every test track through all its reports with the fusion filter "
+               "(localizer locate --track) on the fold's fingerprint: estimate 'track'");
+  FusionOptions& fusion = options.locate.fusion;
+  app.add_option("--particles", fusion.particles, "Tracking: particles (the most)")
+      ->capture_default_str();
+  app.add_option("--track-radio-power", fusion.track_radio_power,
+                 "Tracking: power on each report's radio likelihood")
+      ->capture_default_str();
+  app.add_option("--acceleration", fusion.acceleration_sigma_mps2,
+                 "Tracking: 1-sigma acceleration per axis (m/s^2)")
+      ->capture_default_str();
+  app.add_option("--max-speed", fusion.max_speed_mps, "Tracking: fastest speed (m/s)")
+      ->capture_default_str();
+  app.add_option("--track-method", track_method,
+                 "Tracking: the radio fix fresh particles are drawn about (default knn)");
   app.add_option("-o,--output", output, "Results (JSON Lines, written atomically)")->required();
   app.add_option("--report", report_path, "Per-fold figures (JSON, written atomically)");
   if (const auto done = ParseCommandLine(app, argc, argv)) return *done;
@@ -86,6 +105,12 @@ int Main(int argc, char** argv) {
         const std::optional<RadioMethod> method = ParseRadioMethod(name);
         if (!method) throw UsageError("crossval: unknown method '" + name + "'");
         options.methods.push_back(*method);
+      }
+    }
+    if (!track_method.empty()) {
+      options.locate.radio_method = ParseRadioMethod(track_method);
+      if (!options.locate.radio_method) {
+        throw UsageError("crossval: unknown --track-method '" + track_method + "'");
       }
     }
     options.Check();

@@ -2,7 +2,8 @@
 // (the baseline) run side by side, and the measurement model's likelihood at
 // 1,000 positions (what the particle filter asks of it per report); the
 // fingerprint's likelihood at the same 1,000 positions beside it, the
-// fingerprint estimators, and the fingerprint's training.
+// fingerprint estimators, the fingerprint's training, and the fusion
+// filter's update by particle count (radio alone, single shot).
 //
 // Reports: the simulator's radio network with its defaults (12 sites around a
 // 500 m square, log-distance with per-cell P0 and n, sigma 6 dB, rho 0.5,
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "localizer/fingerprint_estimators.h"
+#include "localizer/fusion.h"
 #include "localizer/radio_estimators.h"
 #include "localizer/radio_problem.h"
 #include "tools/sim/radio_sim.h"
@@ -206,6 +208,56 @@ void BM_FingerprintEstimate(benchmark::State& state, RadioMethod method) {
 }
 BENCHMARK_CAPTURE(BM_FingerprintEstimate, fingerprint, RadioMethod::kFingerprint);
 BENCHMARK_CAPTURE(BM_FingerprintEstimate, knn, RadioMethod::kNearestNeighbours);
+
+// The fusion filter (issue 10) on radio alone, one report per update from a
+// fresh cloud (single-shot mode), by particle count: the radio fix it draws
+// about (ml) computed once per report outside the timing, the update
+// (proposal, progressive correction with its moves, the estimate) timed.
+// Items: particles x heard cells per update, so items/s is the update cost.
+// Counters over the 200 reports: the median error and the radius's coverage
+// (ml alone: BM_RadioEstimate/ml above), and the mean iterations.
+void BM_FusionUpdate(benchmark::State& state) {
+  const Problems& problems = GetProblems();
+  const auto ml = MakeRadioEstimator(RadioMethod::kMaximumLikelihood, RadioEstimatorOptions());
+  std::vector<RadioEvidence> evidence;
+  for (const RadioObservation& observation : problems.observations) {
+    RadioEvidence radio;
+    radio.observation = observation;
+    radio.fix = ml->Estimate(observation, problems.context);
+    radio.area = SearchBox(observation, problems.context, 3.5, 35000.0);
+    auto likelihood = std::make_shared<RssLikelihood>(observation, problems.context);
+    radio.log_likelihood = [likelihood](const Eigen::Vector2d& x) {
+      return likelihood->LogLikelihood(x);
+    };
+    evidence.push_back(std::move(radio));
+  }
+  FusionOptions options;
+  options.particles = static_cast<int>(state.range(0));
+  options.min_particles = std::min(options.min_particles, options.particles);
+  size_t next = 0, cells = 0;
+  for (auto _ : state) {
+    FusionFilter filter(options);
+    benchmark::DoNotOptimize(filter.Update(std::nullopt, &evidence[next], nullptr).position_in_enu);
+    cells += evidence[next].observation.links.size();
+    next = (next + 1) % evidence.size();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(cells) * options.particles);
+  std::vector<double> errors;
+  int covered = 0, iterations = 0;
+  for (size_t i = 0; i < evidence.size(); ++i) {
+    options.seed = i + 1;
+    FusionFilter filter(options);
+    const FusionEstimate e = filter.Update(std::nullopt, &evidence[i], nullptr);
+    errors.push_back((e.position_in_enu - problems.truth[i]).norm());
+    covered += errors.back() <= e.radius_m ? 1 : 0;
+    iterations += e.iterations;
+  }
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  state.counters["median_error_m"] = errors[errors.size() / 2];
+  state.counters["coverage"] = covered / static_cast<double>(errors.size());
+  state.counters["iterations"] = iterations / static_cast<double>(errors.size());
+}
+BENCHMARK(BM_FusionUpdate)->Arg(25)->Arg(100)->Arg(300)->Arg(1000)->Arg(3000);
 
 // Training on the 2,000 reports (kernel regression on the grid, no
 // held-out calibration), and the file's size.

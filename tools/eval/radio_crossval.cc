@@ -1,6 +1,7 @@
 #include "tools/eval/radio_crossval.h"
 
 #include <algorithm>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -33,11 +34,13 @@ Json FitJson(const CalibrationFit& fit) {
 
 void CrossValidationOptions::Check() const {
   CheckOption(folds >= 2, "crossval folds must be >= 2");
+  CheckOption(only_fold < folds, "crossval only_fold must be below folds");
   CheckOption(test_every >= 1, "crossval test_every must be >= 1");
   CheckOption(threads >= 1, "crossval threads must be >= 1");
   CheckOption(!methods.empty(), "crossval needs at least one method");
   calibration.Check();
   fingerprint.Check();
+  if (track) locate.Check();
 }
 
 CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
@@ -53,6 +56,7 @@ CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
   const TrainingSet all = MakeTrainingSet(raw, reports, truth, reports_source);
   CrossValidationResult result;
   for (int fold = 0; fold < options.folds; ++fold) {
+    if (options.only_fold >= 0 && fold != options.only_fold) continue;
     const TrainingSet training = SelectFold(all, fold, options.folds, false);
     std::vector<const Report*> test;
     for (const Report& report : reports) {
@@ -100,6 +104,30 @@ CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
     for (const RadioMethod method : options.methods) {
       estimators.push_back(MakeAnyRadioEstimator(method, options.fingerprint.estimator, model));
     }
+    // Tracking first (one thread: a track is sequential), so that its fix
+    // joins each placed report's line.
+    std::map<std::string, Json> tracked;
+    if (options.track) {
+      std::vector<Report> track_reports;
+      for (const Report* r : test) track_reports.push_back(*r);
+      LocateOptions locate = options.locate;
+      locate.tracking = true;
+      locate.radio = options.fingerprint.estimator;
+      const Locator locator(&setup, model, nullptr, locate);
+      Progress track_progress("fold " + std::to_string(fold) + " reports tracked",
+                              track_reports.size());
+      const Timer track_timer;
+      const std::vector<LocateResult> results = LocateAll(
+          locator, track_reports, {}, {}, [&track_progress]() { track_progress.Advance(); });
+      track_progress.Finish();
+      report.track_seconds_per_report =
+          track_timer.ElapsedSeconds() / static_cast<double>(std::max<size_t>(results.size(), 1));
+      for (const LocateResult& r : results) {
+        Json fix = LocateResultJson(locator, r).at("estimates").at(0);
+        fix["method"] = "track";
+        tracked[r.report->report_id] = std::move(fix);
+      }
+    }
     std::vector<std::string> lines(placed.size());
     std::vector<std::vector<double>> seconds(static_cast<size_t>(options.threads),
                                              std::vector<double>(estimators.size(), 0.0));
@@ -116,6 +144,8 @@ CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
         }
         Json json = RadioResultJson(*placed[i], observation, fixes, setup.frame());
         json["fold"] = fold;
+        const auto track = tracked.find(placed[i]->report_id);
+        if (track != tracked.end()) json["estimates"].push_back(track->second);
         lines[i] = json.dump();
         if (thread == 0) progress.Advance(static_cast<size_t>(options.threads));
       }
@@ -160,7 +190,8 @@ Json FoldReportJson(const FoldReport& fold, const std::vector<RadioMethod>& meth
             {"entries", fold.fingerprint_entries},
             {"temperature", fold.temperature},
             {"knn_radius_m", fold.neighbour_radius_m}}},
-          {"seconds_per_report", seconds}};
+          {"seconds_per_report", seconds},
+          {"track_seconds_per_report", fold.track_seconds_per_report}};
 }
 
 }  // namespace bimodal

@@ -2,7 +2,8 @@
 // data (issue 9): tracks never split between training and test. Per fold,
 // on the training tracks only: the censored per-cell calibration (and, for
 // the report, the heard-only one), the fingerprint with its tempering; then
-// every estimator places the fold's test reports. The results are the
+// every estimator places the fold's test reports (and, with `track`, the
+// fusion filter tracks each test track through all its reports). The results are the
 // localizer's JSON Lines (with "fold"), pooled over folds, for `evaluate`.
 #pragma once
 
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "localizer/fingerprint_estimators.h"
+#include "localizer/locate.h"
 #include "localizer/radio_calibrate.h"
 #include "shared/tables/cells.h"
 #include "shared/tables/reports.h"
@@ -21,6 +23,7 @@ namespace bimodal {
 
 struct CrossValidationOptions {
   int folds = 5;       // by TrackFold: track_id mod folds
+  int only_fold = -1;  // >= 0: run that fold alone
   int test_every = 1;  // place every n-th test report of a fold (1: all)
   int threads = 2;
   std::vector<RadioMethod> methods = {
@@ -29,6 +32,10 @@ struct CrossValidationOptions {
       RadioMethod::kCentroid};
   CalibrationOptions calibration;
   FingerprintTrainingOptions fingerprint;
+  // Also track each test track's reports (all of them, in time order) with
+  // the fusion filter on the fold's fingerprint: estimate "track" (issue 10).
+  bool track = false;
+  LocateOptions locate;
 
   void Check() const;  // ConfigError naming the field
 };
@@ -48,6 +55,7 @@ struct FoldReport {
   double neighbour_radius_m = 0.0;
   // Mean time per test report, by method (in `methods` order).
   std::vector<double> seconds_per_report;
+  double track_seconds_per_report = 0.0;  // over every report of the test tracks
 };
 
 struct CrossValidationResult {
