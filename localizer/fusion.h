@@ -89,9 +89,12 @@ struct FusionOptions {
   double max_gap_s = 60.0;
   double relocation_share = 0.02;
   // The radio likelihood raised to this power when tracking: consecutive
-  // reports share their shadowing, so n of them carry less than n reports'
-  // evidence (1: independent).
-  double track_radio_power = 1.0;
+  // reports share their shadowing (and a fingerprint's errors at a place),
+  // so n of them carry less than n reports' evidence (1: independent).
+  // Jiading, fold 0 of crossval --track (1782 reports): power 1, 0.5, 0.25
+  // gave medians 57.8, 56.7, 59.6 m, 95th percentiles 360, 354, 331 m and
+  // coverage 0.56, 0.69, 0.79 (single-report fingerprint: 53.4, 382, 0.92).
+  double track_radio_power = 0.25;
   uint64_t seed = 1;
 
   void Check() const;  // ConfigError naming the field

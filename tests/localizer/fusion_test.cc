@@ -164,6 +164,7 @@ TEST(FusionTest, TrackingComesCloseToTheKalmanFilter) {
   Random random = testing::TestRandom();
   FusionOptions options;
   options.seed = 3;
+  options.track_radio_power = 1.0;  // independent noise: each report's full evidence
   FusionFilter filter(options);
   KalmanTrack kalman(options.acceleration_sigma_mps2, kRadioSigma);
   double single_sq = 0.0, tracked_sq = 0.0, kalman_sq = 0.0;

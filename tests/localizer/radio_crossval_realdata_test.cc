@@ -62,5 +62,41 @@ TEST(RadioCrossvalRealdataTest, JiadingFingerprintBeatsEveryOtherEstimator) {
   EXPECT_LE(fingerprint.coverage, 0.98);
 }
 
+// Tracking (issue 10): the fusion filter follows each test track of fold 0
+// through all its reports on the fold's fingerprint, scored on every 8th
+// report beside the single-report fingerprint on the same reports. It
+// shortens the tail (a track does not jump where one report's likelihood
+// would); the issue's 50 m median and the coverage are reported by the full
+// run of `crossval --track` in the closing note, not asserted here.
+TEST(RadioCrossvalRealdataTest, JiadingTrackingShortensTheTail) {
+  BIMODAL_REQUIRE_DATA("radio/jiading/nmr.csv");
+  LocalizerInputOptions inputs;
+  inputs.cells_path = testing::DataPath("radio/jiading/cells.csv");
+  inputs.reports_path = testing::DataPath("radio/jiading/nmr.csv");
+  inputs.reports.duplicate_cells = DuplicateCells::kKeepFirst;
+  const LocalizerInputs loaded = LoadLocalizerInputs(inputs);
+  const std::vector<TruthRecord> truth =
+      ReadTruthFile(testing::DataPath("radio/jiading/truth.csv"));
+  CrossValidationOptions options;
+  options.test_every = 8;
+  options.only_fold = 0;
+  options.methods = {RadioMethod::kFingerprint};
+  options.track = true;
+  const CrossValidationResult result = CrossValidateRadio(
+      loaded.cells, inputs.cells_path, loaded.reports, truth, inputs.reports_path, options);
+  ASSERT_EQ(result.folds.size(), 1u);
+  testing::TempDir dir;
+  WriteFileAtomically(dir.File("results.jsonl"), result.results_jsonl);
+  const auto summaries = SummarizeByMethod(ScoreResults(dir.File("results.jsonl"), truth, "x"));
+  std::printf("%s", SummaryTable(summaries).c_str());
+  std::map<std::string, ErrorSummary> by_method(summaries.begin(), summaries.end());
+  ASSERT_EQ(by_method.count("track"), 1u);
+  const ErrorSummary& track = by_method.at("track");
+  const ErrorSummary& fingerprint = by_method.at("fingerprint");
+  EXPECT_EQ(track.reports, fingerprint.reports);
+  EXPECT_EQ(track.failed, 0);
+  EXPECT_LT(track.p95_m, fingerprint.p95_m);
+}
+
 }  // namespace
 }  // namespace bimodal
