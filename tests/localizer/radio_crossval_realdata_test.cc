@@ -20,19 +20,33 @@
 namespace bimodal {
 namespace {
 
+struct Jiading {
+  std::string cells_path = testing::DataPath("radio/jiading/cells.csv");
+  std::string reports_path = testing::DataPath("radio/jiading/nmr.csv");
+  LocalizerInputs inputs;
+  std::vector<TruthRecord> truth;
+};
+
+// The drive test as crossval reads it (NMR logs repeat the serving cell).
+Jiading LoadJiading() {
+  Jiading data;
+  LocalizerInputOptions inputs;
+  inputs.cells_path = data.cells_path;
+  inputs.reports_path = data.reports_path;
+  inputs.reports.duplicate_cells = DuplicateCells::kKeepFirst;
+  data.inputs = LoadLocalizerInputs(inputs);
+  data.truth = ReadTruthFile(testing::DataPath("radio/jiading/truth.csv"));
+  return data;
+}
+
 TEST(RadioCrossvalRealdataTest, JiadingFingerprintBeatsEveryOtherEstimator) {
   BIMODAL_REQUIRE_DATA("radio/jiading/nmr.csv");
-  LocalizerInputOptions inputs;
-  inputs.cells_path = testing::DataPath("radio/jiading/cells.csv");
-  inputs.reports_path = testing::DataPath("radio/jiading/nmr.csv");
-  inputs.reports.duplicate_cells = DuplicateCells::kKeepFirst;
-  const LocalizerInputs loaded = LoadLocalizerInputs(inputs);
-  const std::vector<TruthRecord> truth =
-      ReadTruthFile(testing::DataPath("radio/jiading/truth.csv"));
+  const Jiading data = LoadJiading();
   CrossValidationOptions options;
   options.test_every = 8;
-  const CrossValidationResult result = CrossValidateRadio(
-      loaded.cells, inputs.cells_path, loaded.reports, truth, inputs.reports_path, options);
+  const CrossValidationResult result =
+      CrossValidateRadio(data.inputs.cells, data.cells_path, data.inputs.reports, data.truth,
+                         data.reports_path, options);
   // Tracks never split: the folds' test tracks and training tracks differ
   // (track_id mod 5; the data holds no track of fold 2).
   EXPECT_GE(result.folds.size(), 4u);
@@ -46,7 +60,8 @@ TEST(RadioCrossvalRealdataTest, JiadingFingerprintBeatsEveryOtherEstimator) {
   }
   testing::TempDir dir;
   WriteFileAtomically(dir.File("results.jsonl"), result.results_jsonl);
-  const auto summaries = SummarizeByMethod(ScoreResults(dir.File("results.jsonl"), truth, "x"));
+  const auto summaries =
+      SummarizeByMethod(ScoreResults(dir.File("results.jsonl"), data.truth, "x"));
   std::printf("%s", SummaryTable(summaries).c_str());
   std::map<std::string, ErrorSummary> by_method(summaries.begin(), summaries.end());
   ASSERT_EQ(by_method.size(), 7u);
@@ -70,24 +85,20 @@ TEST(RadioCrossvalRealdataTest, JiadingFingerprintBeatsEveryOtherEstimator) {
 // run of `crossval --track` in the closing note, not asserted here.
 TEST(RadioCrossvalRealdataTest, JiadingTrackingShortensTheTail) {
   BIMODAL_REQUIRE_DATA("radio/jiading/nmr.csv");
-  LocalizerInputOptions inputs;
-  inputs.cells_path = testing::DataPath("radio/jiading/cells.csv");
-  inputs.reports_path = testing::DataPath("radio/jiading/nmr.csv");
-  inputs.reports.duplicate_cells = DuplicateCells::kKeepFirst;
-  const LocalizerInputs loaded = LoadLocalizerInputs(inputs);
-  const std::vector<TruthRecord> truth =
-      ReadTruthFile(testing::DataPath("radio/jiading/truth.csv"));
+  const Jiading data = LoadJiading();
   CrossValidationOptions options;
   options.test_every = 8;
   options.only_fold = 0;
   options.methods = {RadioMethod::kFingerprint};
   options.track = true;
-  const CrossValidationResult result = CrossValidateRadio(
-      loaded.cells, inputs.cells_path, loaded.reports, truth, inputs.reports_path, options);
+  const CrossValidationResult result =
+      CrossValidateRadio(data.inputs.cells, data.cells_path, data.inputs.reports, data.truth,
+                         data.reports_path, options);
   ASSERT_EQ(result.folds.size(), 1u);
   testing::TempDir dir;
   WriteFileAtomically(dir.File("results.jsonl"), result.results_jsonl);
-  const auto summaries = SummarizeByMethod(ScoreResults(dir.File("results.jsonl"), truth, "x"));
+  const auto summaries =
+      SummarizeByMethod(ScoreResults(dir.File("results.jsonl"), data.truth, "x"));
   std::printf("%s", SummaryTable(summaries).c_str());
   std::map<std::string, ErrorSummary> by_method(summaries.begin(), summaries.end());
   ASSERT_EQ(by_method.count("track"), 1u);
