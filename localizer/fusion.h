@@ -91,10 +91,11 @@ struct FusionOptions {
   // The radio likelihood raised to this power when tracking: consecutive
   // reports share their shadowing (and a fingerprint's errors at a place),
   // so n of them carry less than n reports' evidence (1: independent).
-  // Jiading, fold 0 of crossval --track (1782 reports): power 1, 0.5, 0.25
-  // gave medians 57.8, 56.7, 59.6 m, 95th percentiles 360, 354, 331 m and
-  // coverage 0.56, 0.69, 0.79 (single-report fingerprint: 53.4, 382, 0.92).
-  double track_radio_power = 0.25;
+  // Jiading, all 11015 reports of crossval --track: power 1, 0.5, 0.25 gave
+  // medians 99.5, 112.1, 124.5 m, 95th percentiles 562, 516, 588 m and
+  // coverage 0.62, 0.74, 0.82 (single-report fingerprint: 96.6, 648, 0.93):
+  // 0.5 has the shortest tail and a radius that holds more often than 1.
+  double track_radio_power = 0.5;
   uint64_t seed = 1;
 
   void Check() const;  // ConfigError naming the field
