@@ -166,6 +166,8 @@ std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Re
       alone.push_back(i);
     }
   }
+  // Only the first result keeps its particle cloud (for the picture): a
+  // cloud is 24 bytes a particle, 24 MB per thousand reports.
   const auto locate = [&](FusionFilter& filter, LocateResult& result, bool tracked) {
     if (result.report && locator.setup()) result.radio = locator.RadioOf(*result.report);
     const RadioEvidence* radio = result.radio ? &*result.radio : nullptr;
@@ -176,6 +178,10 @@ std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Re
     }
     const std::optional<double> time = tracked ? result.report->time_s : std::optional<double>();
     result.estimate = filter.Update(time, radio, result.visual ? &*result.visual : nullptr);
+    if (&result != &results.front()) {
+      result.estimate.cloud = {};
+      result.estimate.cloud_weights = {};
+    }
     if (on_result) on_result();
   };
   FusionOptions options = locator.options().fusion;
