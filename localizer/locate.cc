@@ -12,21 +12,8 @@
 #include "shared/util/random.h"
 
 namespace bimodal {
-namespace {
 
 using Json = nlohmann::ordered_json;
-
-Json Matrix2Json(const Eigen::Matrix2d& m) {
-  return Json::array({Json::array({m(0, 0), m(0, 1)}), Json::array({m(1, 0), m(1, 1)})});
-}
-
-Json LocationJson(const EnuFrame& frame, const Eigen::Vector2d& position_in_enu) {
-  const Geodetic where =
-      frame.ToGeodetic(Eigen::Vector3d(position_in_enu.x(), position_in_enu.y(), 0.0));
-  return {{"lat", where.lat_deg}, {"lng", where.lon_deg}};
-}
-
-}  // namespace
 
 void LocateOptions::Check() const {
   fusion.Check();
@@ -202,10 +189,21 @@ std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Re
   return results;
 }
 
+bool Locator::geographic() const { return setup_ || map_frame_; }
+
+Json FusedFixJson(const Locator& locator, const FusionEstimate& estimate) {
+  Json fused = {{"method", "fused"}, {"status", estimate.status}};
+  if (estimate.status == "failed") return fused;
+  if (locator.geographic())
+    fused["location"] = LocationJson(locator.frame(), estimate.position_in_enu);
+  fused["accuracy"] = estimate.radius_m;
+  return fused;
+}
+
 Json LocateResultJson(const Locator& locator, const LocateResult& result) {
   const FusionEstimate& e = result.estimate;
   const EnuFrame& frame = locator.frame();
-  const bool geographic = locator.setup() || (locator.vision() && locator.vision()->map().origin);
+  const bool geographic = locator.geographic();
   Json out;
   if (result.report && !result.report->report_id.empty())
     out["report_id"] = result.report->report_id;
@@ -217,14 +215,12 @@ Json LocateResultJson(const Locator& locator, const LocateResult& result) {
   if (result.shot) out["image"] = result.shot->image;
   out["status"] = e.status;
   if (!e.reason.empty()) out["reason"] = e.reason;
-  Json fused = {{"method", "fused"}, {"status", e.status}};
+  const Json fused = FusedFixJson(locator, e);
   if (e.status != "failed") {
-    if (geographic) out["location"] = LocationJson(frame, e.position_in_enu);
+    if (geographic) out["location"] = fused["location"];
     out["accuracy"] = e.radius_m;
     out["covariance_enu"] = Matrix2Json(e.covariance);
     if (locator.options().tracking) out["velocity_enu"] = {e.velocity.x(), e.velocity.y()};
-    if (geographic) fused["location"] = out["location"];
-    fused["accuracy"] = e.radius_m;
   }
   Json used = Json::array();
   if (e.radio_used) used.push_back("radio");
@@ -232,14 +228,9 @@ Json LocateResultJson(const Locator& locator, const LocateResult& result) {
   out["modalities_used"] = used;
   Json estimates = Json::array({fused});
   if (result.radio) {
-    const RadioEvidence& radio = *result.radio;
-    Json unknown = Json::array();
-    for (const std::string& id : radio.observation.unknown_cell_ids) unknown.push_back(id);
-    const Json fix = RadioFixJson(radio.fix, frame);
-    out["radio"] = {{"cells_heard", radio.observation.cells_heard},
-                    {"cells_known", radio.observation.links.size()},
-                    {"unknown_cells", std::move(unknown)},
-                    {"fix", fix}};
+    const Json fix = RadioFixJson(result.radio->fix, frame);
+    out["radio"] = RadioObservationJson(result.radio->observation);
+    out["radio"]["fix"] = fix;
     estimates.push_back(fix);
   }
   if (result.vision) {

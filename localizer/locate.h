@@ -60,6 +60,8 @@ class Locator {
   const LocateOptions& options() const { return options_; }
   const VisionLocalizer* vision() const { return vision_; }
   const RadioSetup* setup() const { return setup_; }
+  // Whether results have WGS84 locations (radio, or a geo-registered map).
+  bool geographic() const;
 
   // Between the map's frame and the fusion frame (horizontal).
   Eigen::Vector2d MapToFusion(const Eigen::Vector3d& position_in_map) const;
@@ -96,6 +98,10 @@ std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Re
                                     const std::vector<ShotRecord>& shots,
                                     const std::function<Shot(const ShotRecord&)>& load_shot,
                                     const std::function<void()>& on_result = {});
+
+// The fused estimate as an "estimates" entry: method "fused", status,
+// location (when geographic), accuracy.
+nlohmann::ordered_json FusedFixJson(const Locator& locator, const FusionEstimate& estimate);
 
 // FORMATS.md's localization result: report_id, track_id, time_s (and image)
 // echoed; status, location, accuracy, covariance_enu; the chosen place's

@@ -22,12 +22,26 @@ Geodetic MeanPosition(const std::vector<CellRecord>& records, const std::string&
   return mean;
 }
 
+}  // namespace
+
 Json Matrix2Json(const Eigen::Matrix2d& matrix) {
   return Json::array(
       {Json::array({matrix(0, 0), matrix(0, 1)}), Json::array({matrix(1, 0), matrix(1, 1)})});
 }
 
-}  // namespace
+Json LocationJson(const EnuFrame& frame, const Eigen::Vector2d& position_in_enu) {
+  const Geodetic location =
+      frame.ToGeodetic(Eigen::Vector3d(position_in_enu.x(), position_in_enu.y(), 0.0));
+  return {{"lat", location.lat_deg}, {"lng", location.lon_deg}};
+}
+
+Json RadioObservationJson(const RadioObservation& observation) {
+  Json unknown = Json::array();
+  for (const std::string& id : observation.unknown_cell_ids) unknown.push_back(id);
+  return {{"cells_heard", observation.cells_heard},
+          {"cells_known", observation.links.size()},
+          {"unknown_cells", std::move(unknown)}};
+}
 
 RadioSetup::RadioSetup(const std::vector<CellRecord>& records, const RadioModelSpec& spec,
                        const std::string& cells_source, const std::optional<Geodetic>& origin)
@@ -57,9 +71,7 @@ Json RadioFixJson(const RadioFix& fix, const EnuFrame& frame) {
   out["status"] = RadioStatusName(fix.status);
   if (!fix.reason.empty()) out["reason"] = fix.reason;
   if (fix.status != RadioStatus::kFailed) {
-    const Geodetic location =
-        frame.ToGeodetic(Eigen::Vector3d(fix.position_in_enu.x(), fix.position_in_enu.y(), 0.0));
-    out["location"] = {{"lat", location.lat_deg}, {"lng", location.lon_deg}};
+    out["location"] = LocationJson(frame, fix.position_in_enu);
     out["accuracy"] = fix.radius_m;
     out["covariance_enu"] = Matrix2Json(fix.covariance);
   }
@@ -84,11 +96,7 @@ Json RadioResultJson(const Report& report, const RadioObservation& observation,
       if (first.contains(key)) out[key] = first[key];
     }
   }
-  Json unknown = Json::array();
-  for (const std::string& id : observation.unknown_cell_ids) unknown.push_back(id);
-  out["radio"] = {{"cells_heard", observation.cells_heard},
-                  {"cells_known", observation.links.size()},
-                  {"unknown_cells", std::move(unknown)}};
+  out["radio"] = RadioObservationJson(observation);
   out["estimates"] = std::move(estimates);
   return out;
 }

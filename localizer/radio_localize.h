@@ -45,6 +45,13 @@ class RadioSetup {
   std::unique_ptr<CellIndex> index_;
 };
 
+// A 2x2 matrix as [[a, b], [c, d]].
+nlohmann::ordered_json Matrix2Json(const Eigen::Matrix2d& matrix);
+// {"lat", "lng"} of a position in `frame`.
+nlohmann::ordered_json LocationJson(const EnuFrame& frame, const Eigen::Vector2d& position_in_enu);
+// {"cells_heard", "cells_known", "unknown_cells"} of a report.
+nlohmann::ordered_json RadioObservationJson(const RadioObservation& observation);
+
 // One fix: method, status, reason, location (lat, lng), accuracy (radius, m),
 // covariance_enu (m^2, east-north), cells_used, iterations [, circles].
 // No location and accuracy when the fix failed.

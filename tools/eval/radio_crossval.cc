@@ -123,7 +123,7 @@ CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
       report.track_seconds_per_report =
           track_timer.ElapsedSeconds() / static_cast<double>(std::max<size_t>(results.size(), 1));
       for (const LocateResult& r : results) {
-        Json fix = LocateResultJson(locator, r).at("estimates").at(0);
+        Json fix = FusedFixJson(locator, r.estimate);
         fix["method"] = "track";
         tracked[r.report->report_id] = std::move(fix);
       }
