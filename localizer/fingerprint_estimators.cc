@@ -121,13 +121,6 @@ RadioObservation ObservationOf(const RadioSetup& setup, const TrainingReport& re
   return observation;
 }
 
-// The `coverage` quantile of `values` (nearest rank).
-double CoverageQuantile(std::vector<double> values, double coverage) {
-  std::sort(values.begin(), values.end());
-  const size_t rank = static_cast<size_t>(std::ceil(coverage * static_cast<double>(values.size())));
-  return values[std::clamp<size_t>(rank, 1, values.size()) - 1];
-}
-
 }  // namespace
 
 void FingerprintTrainingOptions::Check() const {

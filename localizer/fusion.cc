@@ -64,7 +64,7 @@ class FreshProposal {
     double visual = have_vision ? options.proposal_vision_share : 0.0;
     double radio_share = have_radio ? 1.0 - options.proposal_flat_share - visual : 0.0;
     const double total = flat + visual + radio_share;
-    flat_share_ = flat / total;
+    shares_.push_back(flat / total);
     if (have_vision) {
       for (const VisualCandidate& c : vision->candidates) {
         if (c.prior <= 0.0) continue;
@@ -79,24 +79,20 @@ class FreshProposal {
   }
 
   Eigen::Vector2d Draw(Random& random) const {
-    double u = random.Uniform() - flat_share_;
-    if (u < 0.0 || components_.empty()) {
+    const size_t pick = DrawCategorical(shares_, random);  // 0: the flat share
+    if (pick == 0) {
       return {random.Uniform(domain_.min.x(), domain_.max.x()),
               random.Uniform(domain_.min.y(), domain_.max.y())};
     }
-    for (size_t k = 0; k + 1 < components_.size(); ++k) {
-      if (u < shares_[k]) return components_[k].Draw(random);
-      u -= shares_[k];
-    }
-    return components_.back().Draw(random);
+    return components_[pick - 1].Draw(random);
   }
 
   // log q(x).
   double LogDensity(const Eigen::Vector2d& x) const {
-    std::vector<double> terms = {InBox(domain_, x) ? std::log(flat_share_) - log_area_
+    std::vector<double> terms = {InBox(domain_, x) ? std::log(shares_[0]) - log_area_
                                                    : kNegativeInfinity};
     for (size_t k = 0; k < components_.size(); ++k) {
-      terms.push_back(std::log(shares_[k]) + components_[k].LogDensity(x));
+      terms.push_back(std::log(shares_[k + 1]) + components_[k].LogDensity(x));
     }
     return LogSumExp(terms);
   }
@@ -109,10 +105,11 @@ class FreshProposal {
  private:
   EnuBox domain_;
   double log_area_;
-  double flat_share_ = 1.0;
-  std::vector<double> shares_;
+  std::vector<double> shares_;  // the flat share, then one per component
   std::vector<Gaussian2d> components_;
 };
+
+}  // namespace
 
 // The target of one report's progressive correction (the Model of
 // particle_filter.h). A relocated particle starts from the proposal q, not
@@ -216,30 +213,17 @@ class EvidenceModel {
       const int m = static_cast<int>(mode);
       log_p[mode] = LogModePrior(m) + power * VisualLogLikelihood(p.position, m);
     }
-    const std::vector<double> probability = NormalizedWeights(log_p);
-    double u = random.Uniform();
-    p.visual = static_cast<int>(probability.size()) - 1;
-    for (size_t mode = 0; mode < probability.size(); ++mode) {
-      if (u < probability[mode]) {
-        p.visual = static_cast<int>(mode);
-        break;
-      }
-      u -= probability[mode];
-    }
+    p.visual = static_cast<int>(DrawCategorical(NormalizedWeights(log_p), random));
   }
 
   int DrawMode(Random& random) const {
     if (!vision_) return -1;
     std::vector<double> log_p(visual_.size() + 1);
     for (size_t mode = 0; mode < log_p.size(); ++mode) log_p[mode] = LogModePrior(int(mode));
-    const std::vector<double> probability = NormalizedWeights(log_p);
-    double u = random.Uniform();
-    for (size_t mode = 0; mode < probability.size(); ++mode) {
-      if (u < probability[mode]) return static_cast<int>(mode);
-      u -= probability[mode];
-    }
-    return static_cast<int>(probability.size()) - 1;
+    return static_cast<int>(DrawCategorical(NormalizedWeights(log_p), random));
   }
+
+  const FreshProposal& proposal() const { return proposal_; }
 
  private:
   const RadioEvidence* radio_;
@@ -255,24 +239,7 @@ class EvidenceModel {
   std::map<std::pair<bool, int>, Eigen::Matrix2d> scales_;
 };
 
-// The smallest radius about `center` holding `coverage` of the weight.
-double WeightedRadius(const std::vector<Eigen::Vector2d>& positions,
-                      const std::vector<double>& weights, const Eigen::Vector2d& center,
-                      double coverage) {
-  std::vector<std::pair<double, double>> by_distance;
-  for (size_t i = 0; i < positions.size(); ++i) {
-    if (weights[i] > 0.0) by_distance.emplace_back((positions[i] - center).norm(), weights[i]);
-  }
-  std::sort(by_distance.begin(), by_distance.end());
-  double total = 0.0;
-  for (const auto& [distance, weight] : by_distance) total += weight;
-  double sum = 0.0;
-  for (const auto& [distance, weight] : by_distance) {
-    sum += weight;
-    if (sum >= coverage * total) return distance;
-  }
-  return by_distance.empty() ? 0.0 : by_distance.back().first;
-}
+namespace {
 
 // The mean of `points` moved towards their densest part: `shifts` times, the
 // mean of the half of the points nearest the current centre (a flat-kernel
@@ -352,15 +319,12 @@ FusionFilter::FusionFilter(const FusionOptions& options)
   options_.Check();
 }
 
-void FusionFilter::DrawFresh(const RadioEvidence* radio, const VisionEvidence* vision,
-                             const EnuBox& domain, size_t count) {
-  const FreshProposal proposal(radio, vision, domain, options_);
-  const EvidenceModel model(radio, 1.0, vision, domain, options_);
+void FusionFilter::DrawFresh(const EvidenceModel& model, size_t count) {
   particles_.assign(count, FusionParticle());
   log_weights_.assign(count, 0.0);
   for (size_t i = 0; i < count; ++i) {
     FusionParticle& p = particles_[i];
-    p.position = proposal.Draw(random_);
+    p.position = model.proposal().Draw(random_);
     p.velocity = Eigen::Vector2d(random_.Normal(0.0, options_.initial_speed_sigma_mps),
                                  random_.Normal(0.0, options_.initial_speed_sigma_mps));
     p.relocated = true;
@@ -369,17 +333,13 @@ void FusionFilter::DrawFresh(const RadioEvidence* radio, const VisionEvidence* v
   }
 }
 
-void FusionFilter::Predict(double dt, const RadioEvidence* radio, const VisionEvidence* vision,
-                           const EnuBox& domain) {
+void FusionFilter::Predict(double dt, const EvidenceModel& model, bool can_relocate) {
   const std::vector<FusionParticle> parents = particles_;  // equal weights (resampled)
   std::vector<size_t> order(parents.size());
   std::iota(order.begin(), order.end(), 0);
   for (size_t i = order.size(); i > 1; --i) {
     std::swap(order[i - 1], order[static_cast<size_t>(random_.UniformInt(0, int64_t(i) - 1))]);
   }
-  const bool can_relocate = (radio && radio->log_likelihood) || vision;
-  const FreshProposal proposal(radio, vision, domain, options_);
-  const EvidenceModel model(radio, 1.0, vision, domain, options_);
   const auto max_count = static_cast<size_t>(options_.particles);
   const auto min_count = static_cast<size_t>(options_.min_particles);
   particles_.clear();
@@ -393,7 +353,7 @@ void FusionFilter::Predict(double dt, const RadioEvidence* radio, const VisionEv
     }
     FusionParticle p;
     if (can_relocate && random_.Uniform() < options_.relocation_share) {
-      p.position = proposal.Draw(random_);
+      p.position = model.proposal().Draw(random_);
       p.velocity = Eigen::Vector2d(random_.Normal(0.0, options_.initial_speed_sigma_mps),
                                    random_.Normal(0.0, options_.initial_speed_sigma_mps));
       p.relocated = true;
@@ -442,17 +402,17 @@ FusionEstimate FusionFilter::Update(std::optional<double> time_s, const RadioEvi
     last_time_s_.reset();
     return estimate;
   }
+  const double radio_power = time_s ? options_.track_radio_power : 1.0;
+  EvidenceModel model(radio, radio_power, vision, domain, options_);
   if (fresh) {
-    DrawFresh(radio, vision, domain, static_cast<size_t>(options_.particles));
+    DrawFresh(model, static_cast<size_t>(options_.particles));
     estimate.restarted = true;
   } else {
-    Predict(*time_s - *last_time_s_, radio, vision, domain);
+    Predict(*time_s - *last_time_s_, model, have_radio || vision);
   }
   last_time_s_ = time_s;
   estimate.radio_used = have_radio;
   estimate.vision_used = vision != nullptr;
-  const double radio_power = time_s ? options_.track_radio_power : 1.0;
-  EvidenceModel model(radio, radio_power, vision, domain, options_);
   CorrectionReport report;
   if (have_radio || vision) {
     report = ProgressiveCorrection(particles_, log_weights_, model, options_.correction, random_);
@@ -508,8 +468,11 @@ FusionEstimate FusionFilter::Update(std::optional<double> time_s, const RadioEvi
         (x - estimate.position_in_enu) * (x - estimate.position_in_enu).transpose();
   }
   estimate.covariance /= n;
-  estimate.radius_m = WeightedRadius(positions, std::vector<double>(positions.size(), 1.0),
-                                     estimate.position_in_enu, options_.coverage);
+  std::vector<double> distances;
+  for (const Eigen::Vector2d& x : positions) {
+    distances.push_back((x - estimate.position_in_enu).norm());
+  }
+  estimate.radius_m = CoverageQuantile(distances, options_.coverage);
   if (vision) {
     int right = 0;
     for (const auto& [m, count] : modes) right += m >= 1 ? count : 0;

@@ -164,6 +164,10 @@ struct FusionParticle {
   double radio_log_likelihood = 0.0;  // at `position`, cached
 };
 
+// One report's evidence as the filter weighs it (fusion.cc): the
+// likelihoods, the mode priors and the proposal of fresh particles.
+class EvidenceModel;
+
 // The filter of one phone: Update once per report, in time order. A fresh
 // filter per report is the single-shot mode.
 class FusionFilter {
@@ -179,10 +183,9 @@ class FusionFilter {
   const std::vector<FusionParticle>& particles() const { return particles_; }
 
  private:
-  void DrawFresh(const RadioEvidence* radio, const VisionEvidence* vision, const EnuBox& domain,
-                 size_t count);
-  void Predict(double dt, const RadioEvidence* radio, const VisionEvidence* vision,
-               const EnuBox& domain);
+  void DrawFresh(const EvidenceModel& model, size_t count);
+  // `can_relocate`: there is evidence to draw fresh particles about.
+  void Predict(double dt, const EvidenceModel& model, bool can_relocate);
 
   FusionOptions options_;
   Random random_;

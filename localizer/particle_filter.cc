@@ -49,6 +49,15 @@ std::vector<size_t> SystematicResample(const std::vector<double>& weights, size_
   return picks;
 }
 
+size_t DrawCategorical(const std::vector<double>& probabilities, Random& random) {
+  double u = random.Uniform();
+  for (size_t i = 0; i + 1 < probabilities.size(); ++i) {
+    if (u < probabilities[i]) return i;
+    u -= probabilities[i];
+  }
+  return probabilities.empty() ? 0 : probabilities.size() - 1;
+}
+
 size_t KldSampleSize(size_t occupied_bins, double epsilon, double z) {
   if (occupied_bins <= 1) return 1;
   const double k = static_cast<double>(occupied_bins - 1);

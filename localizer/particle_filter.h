@@ -43,6 +43,10 @@ double EffectiveSampleSize(const std::vector<double>& weights);
 std::vector<size_t> SystematicResample(const std::vector<double>& weights, size_t count,
                                        Random& random);
 
+// An index drawn with `probabilities` (summing to one) by one uniform
+// number; the last index when rounding leaves the uniform above the sum.
+size_t DrawCategorical(const std::vector<double>& probabilities, Random& random);
+
 // Fox's bound (2003, eq. 9) on the particles needed for the KLD between the
 // sample-based and the true posterior to stay below `epsilon` with
 // probability 1 - delta, `z` the upper 1 - delta quantile of the standard

@@ -133,6 +133,12 @@ RadioFix FixFromPosterior(const GridPosterior& posterior, const Eigen::Vector2d&
   return fix;
 }
 
+double CoverageQuantile(std::vector<double> values, double coverage) {
+  std::sort(values.begin(), values.end());
+  const size_t rank = static_cast<size_t>(std::ceil(coverage * static_cast<double>(values.size())));
+  return values[std::clamp<size_t>(rank, 1, values.size()) - 1];
+}
+
 std::string WhyCoarse(const RadioObservation& observation, const RadioEstimatorOptions& options) {
   const size_t m = observation.links.size();
   if (m < 3) {

@@ -43,6 +43,11 @@ GridPosterior ComputeGridPosterior(const RssLikelihood& likelihood, EnuBox box,
 RadioFix FixFromPosterior(const GridPosterior& posterior, const Eigen::Vector2d& estimate,
                           double coverage);
 
+// The `coverage` quantile of `values` by nearest rank (the ceil(coverage n)-th
+// smallest): the radius holding `coverage` of equally weighted errors or
+// particles. `values` must not be empty.
+double CoverageQuantile(std::vector<double> values, double coverage);
+
 // Why `observation` cannot fix a point (fewer than three cells, masts on a
 // line or at one spot), or empty when it can.
 std::string WhyCoarse(const RadioObservation& observation, const RadioEstimatorOptions& options);

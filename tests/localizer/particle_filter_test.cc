@@ -29,6 +29,19 @@ TEST(ParticleFilterTest, SystematicResamplingKeepsEachShareWithinOne) {
   EXPECT_TRUE(SystematicResample({0.0, 0.0}, 10, random).empty());
 }
 
+TEST(ParticleFilterTest, CategoricalDrawsFollowTheirProbabilities) {
+  Random random = testing::TestRandom();
+  const std::vector<double> probabilities = {0.2, 0.0, 0.5, 0.3};
+  std::vector<int> counts(probabilities.size(), 0);
+  for (int i = 0; i < 10000; ++i) ++counts[DrawCategorical(probabilities, random)];
+  for (size_t i = 0; i < probabilities.size(); ++i) {
+    // Binomial standard deviation at most 50 in 10000 draws: 4 of them.
+    EXPECT_NEAR(counts[i], 10000 * probabilities[i], 200.0) << i;
+  }
+  // Probabilities that round to less than one leave the rest to the last.
+  EXPECT_EQ(DrawCategorical({0.0, 0.0}, random), 1u);
+}
+
 TEST(ParticleFilterTest, EffectiveSampleSizeAndWeights) {
   EXPECT_DOUBLE_EQ(EffectiveSampleSize(std::vector<double>(40, 0.025)), 40.0);
   EXPECT_DOUBLE_EQ(EffectiveSampleSize({0.0, 1.0, 0.0}), 1.0);
