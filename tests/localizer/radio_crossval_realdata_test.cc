@@ -39,6 +39,16 @@ Jiading LoadJiading() {
   return data;
 }
 
+// The results scored by method against the truth; the table printed.
+std::map<std::string, ErrorSummary> Score(const CrossValidationResult& result,
+                                          const std::vector<TruthRecord>& truth) {
+  testing::TempDir dir;
+  WriteFileAtomically(dir.File("results.jsonl"), result.results_jsonl);
+  const auto summaries = SummarizeByMethod(ScoreResults(dir.File("results.jsonl"), truth, "x"));
+  std::printf("%s", SummaryTable(summaries).c_str());
+  return {summaries.begin(), summaries.end()};
+}
+
 TEST(RadioCrossvalRealdataTest, JiadingFingerprintBeatsEveryOtherEstimator) {
   BIMODAL_REQUIRE_DATA("radio/jiading/nmr.csv");
   const Jiading data = LoadJiading();
@@ -58,12 +68,7 @@ TEST(RadioCrossvalRealdataTest, JiadingFingerprintBeatsEveryOtherEstimator) {
     // Censoring steepens the heard-only fit (README: about 0.7 pooled).
     EXPECT_GT(fold.censored.path_loss_exponent, fold.heard_only.path_loss_exponent);
   }
-  testing::TempDir dir;
-  WriteFileAtomically(dir.File("results.jsonl"), result.results_jsonl);
-  const auto summaries =
-      SummarizeByMethod(ScoreResults(dir.File("results.jsonl"), data.truth, "x"));
-  std::printf("%s", SummaryTable(summaries).c_str());
-  std::map<std::string, ErrorSummary> by_method(summaries.begin(), summaries.end());
+  const std::map<std::string, ErrorSummary> by_method = Score(result, data.truth);
   ASSERT_EQ(by_method.size(), 7u);
   const ErrorSummary& fingerprint = by_method.at("fingerprint");
   EXPECT_EQ(fingerprint.failed, 0);
@@ -95,12 +100,7 @@ TEST(RadioCrossvalRealdataTest, JiadingTrackingShortensTheTail) {
       CrossValidateRadio(data.inputs.cells, data.cells_path, data.inputs.reports, data.truth,
                          data.reports_path, options);
   ASSERT_EQ(result.folds.size(), 1u);
-  testing::TempDir dir;
-  WriteFileAtomically(dir.File("results.jsonl"), result.results_jsonl);
-  const auto summaries =
-      SummarizeByMethod(ScoreResults(dir.File("results.jsonl"), data.truth, "x"));
-  std::printf("%s", SummaryTable(summaries).c_str());
-  std::map<std::string, ErrorSummary> by_method(summaries.begin(), summaries.end());
+  const std::map<std::string, ErrorSummary> by_method = Score(result, data.truth);
   ASSERT_EQ(by_method.count("track"), 1u);
   const ErrorSummary& track = by_method.at("track");
   const ErrorSummary& fingerprint = by_method.at("fingerprint");
