@@ -16,6 +16,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "shared/camera/project.h"
 #include "shared/util/error.h"
 
 namespace bimodal {
@@ -43,25 +44,19 @@ constexpr double kPi = 3.14159265358979323846;
 template <typename T>
 using Vector3 = Eigen::Matrix<T, 3, 1>;
 
-// The pixel of a world point for a pose parameterised by its rotation
+// The pixel of a world point (ProjectToPixel) for a pose parameterised by its rotation
 // (cam_from_world, Eigen's [x y z w]) and its centre in the world:
 // point_in_cam = R (X - C). `k`: 8 distortion coefficients, or nullptr for
 // none. False when the point is not in front of the camera, which makes Ceres
 // reject the step.
 template <typename T>
-bool ProjectToPixel(const T* rotation, const T* center, const T* point, const T& fx, const T& fy,
-                    const T& cx, const T& cy, const T* k, T* pixel) {
+bool WorldToPixel(const T* rotation, const T* center, const T* point, const T& fx, const T& fy,
+                  const T& cx, const T& cy, const T* k, T* pixel) {
   const Eigen::Map<const Eigen::Quaternion<T>> cam_from_world(rotation);
   const Vector3<T> in_cam =
       cam_from_world * (Eigen::Map<const Vector3<T>>(point) - Eigen::Map<const Vector3<T>>(center));
   if (!(in_cam.z() > T(0.0))) return false;
-  const T x = in_cam.x() / in_cam.z();
-  const T y = in_cam.y() / in_cam.z();
-  T xd = x;
-  T yd = y;
-  if (k != nullptr) DistortNormalized(k, x, y, &xd, &yd);
-  pixel[0] = fx * xd + cx;
-  pixel[1] = fy * yd + cy;
+  ProjectToPixel(in_cam.data(), fx, fy, cx, cy, k, pixel);
   return true;
 }
 
@@ -90,8 +85,8 @@ class FixedCameraCost {
     std::array<T, kNumCoefficients> k;
     for (int i = 0; i < kNumCoefficients; ++i) k[i] = T(k_[i]);
     T pixel[2];
-    if (!ProjectToPixel(rotation, center, point, T(fx_), T(fy_), T(cx_), T(cy_),
-                        distorted_ ? k.data() : nullptr, pixel)) {
+    if (!WorldToPixel(rotation, center, point, T(fx_), T(fy_), T(cx_), T(cy_),
+                      distorted_ ? k.data() : nullptr, pixel)) {
       return false;
     }
     residual[0] = pixel[0] - pixel_.x();
@@ -122,8 +117,8 @@ class RefinedCameraCost {
   bool operator()(const T* rotation, const T* center, const T* point, const T* focal,
                   const T* principal_point, const T* k, T* residual) const {
     T pixel[2];
-    if (!ProjectToPixel(rotation, center, point, focal[0], focal[0] * aspect_, principal_point[0],
-                        principal_point[1], k, pixel)) {
+    if (!WorldToPixel(rotation, center, point, focal[0], focal[0] * aspect_, principal_point[0],
+                      principal_point[1], k, pixel)) {
       return false;
     }
     residual[0] = pixel[0] - pixel_.x();

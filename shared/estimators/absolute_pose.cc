@@ -16,6 +16,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "shared/camera/project.h"
 #include "shared/estimators/p3p.h"
 #include "shared/util/error.h"
 #include "shared/util/timer.h"
@@ -67,15 +68,13 @@ class PixelObservations {
  private:
   template <typename T>
   void Residual(const Eigen::Matrix<T, 3, 1>& point_in_cam, size_t i, T* residual) const {
-    const T x = point_in_cam.x() / point_in_cam.z();
-    const T y = point_in_cam.y() / point_in_cam.z();
     std::array<T, 8> k;
     for (size_t j = 0; j < k.size(); ++j) k[j] = T(k_[j]);
-    T xd;
-    T yd;
-    DistortNormalized(k.data(), x, y, &xd, &yd);
-    residual[0] = camera_.fx * xd + camera_.cx - pixels_[i].x();
-    residual[1] = camera_.fy * yd + camera_.cy - pixels_[i].y();
+    T pixel[2];
+    ProjectToPixel(point_in_cam.data(), camera_.fx, camera_.fy, camera_.cx, camera_.cy, k.data(),
+                   pixel);
+    residual[0] = pixel[0] - pixels_[i].x();
+    residual[1] = pixel[1] - pixels_[i].y();
   }
 
   Eigen::Vector2d JetResidualAndJacobian(const Eigen::Vector3d& point_in_cam, size_t i,

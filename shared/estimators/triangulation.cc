@@ -11,6 +11,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "shared/camera/project.h"
 #include "shared/util/error.h"
 
 namespace bimodal {
@@ -50,20 +51,19 @@ bool PixelResidual(const Camera& camera, const Eigen::Matrix3d& rotation,
                 translation(r);
   }
   if (!(in_cam[2] > T(0.0))) return false;
-  const T x = in_cam[0] / in_cam[2];
-  const T y = in_cam[1] / in_cam[2];
-  T xd = x;
-  T yd = y;
+  std::array<T, 8> k;
+  const T* coefficients = nullptr;
   if (!camera.distortion.empty()) {
-    std::array<T, 8> k;
     k.fill(T(0.0));
     for (size_t i = 0; i < camera.distortion.size() && i < k.size(); ++i) {
       k[i] = T(camera.distortion[i]);
     }
-    DistortNormalized(k.data(), x, y, &xd, &yd);
+    coefficients = k.data();
   }
-  residual[0] = camera.fx * xd + camera.cx - pixel.x();
-  residual[1] = camera.fy * yd + camera.cy - pixel.y();
+  T projected[2];
+  ProjectToPixel(in_cam, camera.fx, camera.fy, camera.cx, camera.cy, coefficients, projected);
+  residual[0] = projected[0] - pixel.x();
+  residual[1] = projected[1] - pixel.y();
   return true;
 }
 
