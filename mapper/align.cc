@@ -2,12 +2,37 @@
 
 #include <cmath>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "shared/estimators/sim3_ransac.h"
+#include "shared/geometry/sim3.h"
 #include "shared/util/error.h"
 #include "shared/util/numbers.h"
 
 namespace bimodal {
+namespace {
+
+// Why no similarity fits, for a failed fit: the plain statement when the
+// common centres lie on a straight line in the map or the reference (every
+// RANSAC sample is then degenerate), else the fit's own reason.
+std::string FailureReason(const std::vector<Eigen::Vector3d>& in_map,
+                          const std::vector<Eigen::Vector3d>& in_reference,
+                          const std::string& fit_reason) {
+  const bool map_line = !SpreadOffLine(ComputePrincipalAxes(in_map), kCollinearSpreadRatio);
+  const bool reference_line =
+      !SpreadOffLine(ComputePrincipalAxes(in_reference), kCollinearSpreadRatio);
+  if (!map_line && !reference_line) return "no similarity aligns the map to it: " + fit_reason;
+  const char* where = map_line && reference_line ? "map and the reference"
+                      : map_line                 ? "map"
+                                                 : "reference";
+  return "the " + std::to_string(in_map.size()) + " common camera centres are collinear in the " +
+         where +
+         " (a straight track): the rotation about the track is not observable; give a "
+         "reference with a turn or use geotags";
+}
+
+}  // namespace
 
 void AlignOptions::Check() const {
   CheckOption(max_error > 0 && std::isfinite(max_error), "align: max_error must be > 0");
@@ -47,8 +72,7 @@ AlignResult AlignMap(const Map& reference, const std::string& reference_name,
   ransac.min_num_inliers = options.min_common_images;
   const Sim3RansacResult fit = EstimateSim3Robust(from, to, ransac);
   if (!fit.success) {
-    throw InputError(reference_name, 0, "images",
-                     "no similarity aligns the map to it: " + fit.reason);
+    throw InputError(reference_name, 0, "images", FailureReason(from, to, fit.reason));
   }
   result.reference_from_map = fit.b_from_a;
   result.inliers = static_cast<int>(fit.num_inliers);

@@ -36,7 +36,8 @@ struct AlignResult {
 };
 
 // Aligns `map` in place. Throws InputError naming `reference_name` when too
-// few images are in common or no similarity fits.
+// few images are in common or no similarity fits (saying so when the common
+// camera centres are collinear: the roll about that line is unobservable).
 AlignResult AlignMap(const Map& reference, const std::string& reference_name,
                      const AlignOptions& options, Map* map);
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -71,6 +72,13 @@ void MergeComponent(const Reconstruction& other, Reconstruction* target) {
   }
 }
 
+// The distance (m) from a registered image's camera centre to its geotag
+// prior; nullopt for an image unregistered or without a prior.
+std::optional<double> DistanceToGeotag(const ReconstructionImage& image) {
+  if (!image.registered || !image.prior_center) return std::nullopt;
+  return (CameraCenterInWorld(image.cam_from_world) - *image.prior_center).norm();
+}
+
 // Key frames whose pose and geotag disagree by more than the geotags'
 // inlier distance leave the map: either the pose is wrong (a false
 // registration would mislead every shot matched to it) or the geotag is,
@@ -79,13 +87,12 @@ void DropGeotagOutliers(double max_error_m, Reconstruction* r,
                         std::vector<ImageOutcome>* outcomes) {
   for (size_t i = 0; i < r->images.size(); ++i) {
     const ReconstructionImage& image = r->images[i];
-    if (!image.registered || !image.prior_center) continue;
-    const double off = (CameraCenterInWorld(image.cam_from_world) - *image.prior_center).norm();
-    if (off <= max_error_m) continue;
-    LogWarning() << "key frame " << image.name << " leaves the map: its pose is " << off
+    const std::optional<double> off = DistanceToGeotag(image);
+    if (!off || *off <= max_error_m) continue;
+    LogWarning() << "key frame " << image.name << " leaves the map: its pose is " << *off
                  << " m from its geotag (inlier distance " << max_error_m << " m)";
     r->DeregisterImage(static_cast<int>(i));
-    (*outcomes)[i] = {-1, "dropped: its pose is " + std::to_string(off) + " m from its geotag"};
+    (*outcomes)[i] = {-1, "dropped: its pose is " + std::to_string(*off) + " m from its geotag"};
   }
 }
 
@@ -94,8 +101,9 @@ void DropGeotagOutliers(double max_error_m, Reconstruction* r,
 std::vector<double> FinalGeoResiduals(const Reconstruction& r) {
   std::vector<double> residuals;
   for (const ReconstructionImage& image : r.images) {
-    if (!image.registered || !image.prior_center) continue;
-    residuals.push_back((CameraCenterInWorld(image.cam_from_world) - *image.prior_center).norm());
+    if (const std::optional<double> distance = DistanceToGeotag(image)) {
+      residuals.push_back(*distance);
+    }
   }
   return residuals;
 }

@@ -12,10 +12,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include "shared/estimators/ransac.h"
 #include "shared/estimators/sim3_ransac.h"
+#include "shared/geometry/sim3.h"
 #include "shared/util/error.h"
 #include "shared/util/numbers.h"
 
@@ -25,10 +25,6 @@ namespace {
 // RANSAC's seed: fixed, so the same reconstruction and geotags always give
 // the same registration.
 constexpr uint64_t kRansacSeed = 0x6765'6f72'6567'6973ULL;  // "georegis"
-// World centres whose second principal spread is below this fraction of the
-// first are collinear to rounding: Umeyama's rotation is undefined there, so
-// the line model below is fitted instead and the roll left to the up prior.
-constexpr double kCollinearRatio = 1e-6;
 // The mean of the cameras' unit down vectors must be at least this long for
 // the up prior to mean anything (cameras that agree roughly on "down").
 constexpr double kMinDownCoherence = 0.3;
@@ -45,29 +41,6 @@ double Degrees(double radians) { return radians * 180.0 / kPi; }
 
 // For figures in reasons.
 double Round2(double value) { return std::round(100.0 * value) / 100.0; }
-
-// Principal component analysis of a point set: centroid, the direction of
-// largest spread, and the singular values of the centred points (decreasing).
-struct PrincipalAxes {
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
-  Eigen::Vector3d singular = Eigen::Vector3d::Zero();
-};
-
-PrincipalAxes ComputePrincipalAxes(const std::vector<Eigen::Vector3d>& points) {
-  PrincipalAxes axes;
-  if (points.empty()) return axes;
-  Eigen::Matrix3Xd centred(3, static_cast<Eigen::Index>(points.size()));
-  for (size_t i = 0; i < points.size(); ++i) {
-    centred.col(static_cast<Eigen::Index>(i)) = points[i];
-  }
-  axes.centroid = centred.rowwise().mean();
-  centred.colwise() -= axes.centroid;
-  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred, Eigen::ComputeThinU);
-  axes.singular = svd.singularValues();
-  axes.axis = svd.matrixU().col(0);
-  return axes;
-}
 
 // The straight-line model for collinear world centres: the camera at
 // coordinate lambda along the world line is at enu = offset + lambda *
@@ -325,7 +298,9 @@ std::optional<Sim3RansacResult> FitSimilarity(const std::vector<Eigen::Vector3d>
     *reason = "the " + figures + " share one camera centre in the reconstruction";
     return std::nullopt;
   }
-  *collinear = world_axes.singular(1) < kCollinearRatio * world_axes.singular(0);
+  // Collinear world centres leave Umeyama's rotation undefined: the line
+  // model below is fitted instead and the roll left to the up prior.
+  *collinear = !SpreadOffLine(world_axes, kCollinearSpreadRatio);
   if (*collinear && !options.up_prior) {
     *reason = "the camera centres of the " + figures +
               " are collinear and the up prior is off: the roll about the track is unobservable";

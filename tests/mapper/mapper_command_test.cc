@@ -1,5 +1,11 @@
 // The mapper command as a user runs it: exit codes, messages on stderr,
 // results on stdout, and no output lost on failure.
+#include <filesystem>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -14,6 +20,34 @@ namespace {
 
 using ::testing::HasSubstr;
 using testing::RunProjectCommand;
+
+// A copy of the COLMAP text model `from` at `to` with its camera centres on
+// one straight line: each image's TY and TZ (fields 6 and 7 of its first
+// line, IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME) are made the same. The
+// sample's cameras share one rotation, so only their jitter across the
+// street goes.
+void WriteStraightModel(const std::string& from, const std::string& to) {
+  std::filesystem::copy(from, to, std::filesystem::copy_options::recursive);
+  std::istringstream in(ReadFileToString(from + "/images.txt"));
+  std::string out;
+  std::string line;
+  bool pose_line = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] != '#') {
+      if (pose_line) {
+        std::istringstream words(line);
+        std::vector<std::string> fields{std::istream_iterator<std::string>(words), {}};
+        fields.at(6) = "1.6";
+        fields.at(7) = "0";
+        line.clear();
+        for (const std::string& field : fields) line += (line.empty() ? "" : " ") + field;
+      }
+      pose_line = !pose_line;
+    }
+    out += line + "\n";
+  }
+  testing::WriteTextFile(to + "/images.txt", out);
+}
 
 class MapperCommandTest : public ::testing::Test {
  protected:
@@ -170,6 +204,29 @@ TEST_F(MapperCommandTest, CorruptMapIsExitThreeAndOptionErrorsExitFive) {
   EXPECT_EQ(geojson.exit_code, 5);
   EXPECT_FALSE(std::filesystem::exists(dir_.File("t.geojson")));
   EXPECT_EQ(RunProjectCommand("mapper", "import-colmap " + Import("--origin 91,0")).exit_code, 5);
+}
+
+// Common camera centres on a straight line leave the similarity's rotation
+// about it unobservable: the alignment is refused as bad input (exit 3),
+// saying so, and nothing is written.
+TEST_F(MapperCommandTest, AlignToAStraightTrackIsRefusedPlainly) {
+  ASSERT_EQ(RunProjectCommand("mapper", "import-colmap " + Import("")).exit_code, 0);
+  const std::string align =
+      "align " + dir_.File("out.map") + " -o " + dir_.File("aligned.map") + " --reference ";
+  const auto aligned = RunProjectCommand("mapper", align + dir_.File("sample/model"));
+  ASSERT_EQ(aligned.exit_code, 0) << aligned.err;
+  EXPECT_EQ(nlohmann::json::parse(aligned.out)["inliers"], 4);
+  std::filesystem::remove(dir_.File("aligned.map"));
+
+  WriteStraightModel(dir_.File("sample/model"), dir_.File("straight"));
+  const auto straight = RunProjectCommand("mapper", align + dir_.File("straight"));
+  EXPECT_EQ(straight.exit_code, 3);
+  EXPECT_THAT(straight.err,
+              HasSubstr("the 4 common camera centres are collinear in the reference (a straight "
+                        "track): the rotation about the track is not observable; give a reference "
+                        "with a turn or use geotags"));
+  EXPECT_EQ(straight.out, "");
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("aligned.map")));
 }
 
 }  // namespace

@@ -1,5 +1,8 @@
 #include "shared/geometry/sim3.h"
 
+#include <cmath>
+#include <vector>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -99,6 +102,32 @@ TEST(Sim3Test, RefusesDegenerateInput) {
   const std::vector<Eigen::Vector3d> three = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
   EXPECT_FALSE(EstimateSim3(three, two).has_value());
   EXPECT_TRUE(EstimateSim3(three, three).has_value());
+}
+
+TEST(PrincipalAxesTest, GivesCentroidAxisAndSpread) {
+  // A 10 m line along (1, 1, 0) with a 1 m offset across it at one point.
+  const Eigen::Vector3d along = Eigen::Vector3d(1, 1, 0).normalized();
+  const std::vector<Eigen::Vector3d> points = {
+      {0, 0, 0}, 10 * along, 5 * along + Eigen::Vector3d::UnitZ(), 5 * along};
+  const PrincipalAxes axes = ComputePrincipalAxes(points);
+  EXPECT_THAT(axes.centroid,
+              EigenNear(Eigen::Vector3d(5 * along + 0.25 * Eigen::Vector3d::UnitZ()), 1e-12));
+  EXPECT_NEAR(std::abs(axes.axis.dot(along)), 1.0, 1e-12);
+  EXPECT_GT(axes.singular(0), axes.singular(1));
+  EXPECT_GT(axes.singular(1), 0.5);
+  EXPECT_NEAR(axes.singular(2), 0.0, 1e-12);
+  EXPECT_TRUE(SpreadOffLine(axes, 1e-6));
+  EXPECT_FALSE(SpreadOffLine(axes, 0.5));  // the offset is small beside the line
+}
+
+TEST(PrincipalAxesTest, LinesAndPointsDoNotSpread) {
+  const std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {1, 2, 3}, {2, 4, 6}, {-3, -6, -9}};
+  EXPECT_FALSE(SpreadOffLine(ComputePrincipalAxes(line), 1e-9));
+  const std::vector<Eigen::Vector3d> same = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}};
+  EXPECT_FALSE(SpreadOffLine(ComputePrincipalAxes(same), 1e-9));
+  EXPECT_FALSE(SpreadOffLine(ComputePrincipalAxes({}), 1e-9));
+  const std::vector<Eigen::Vector3d> triangle = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  EXPECT_TRUE(SpreadOffLine(ComputePrincipalAxes(triangle), 1e-9));
 }
 
 TEST(Rigid3Test, ComposesInvertsAndGivesCentres) {
