@@ -197,6 +197,7 @@ Json FusedFixJson(const Locator& locator, const FusionEstimate& estimate) {
   if (locator.geographic())
     fused["location"] = LocationJson(locator.frame(), estimate.position_in_enu);
   fused["accuracy"] = estimate.radius_m;
+  fused["iterations"] = estimate.iterations;  // progressive-correction steps (as "filter")
   return fused;
 }
 

@@ -400,9 +400,35 @@ TEST(RadioCommandTest, LocateFusesReportsAloneAndTracked) {
       const double error = (frame.ToEnu(at) - Eigen::Vector3d(0.0, 2.0 * k, 0.0)).norm();
       EXPECT_LT(error, r["accuracy"].get<double>()) << mode << k;
       EXPECT_GE(r["filter"]["iterations"].get<int>(), 1);
+      EXPECT_EQ(r["estimates"][0]["method"], "fused");
+      EXPECT_EQ(r["estimates"][0]["iterations"], r["filter"]["iterations"]);
       EXPECT_EQ(r["filter"]["restarted"], mode.empty() || k == 0) << mode << k;
     }
     EXPECT_EQ(results[10]["status"], "failed");
+    // evaluate: the mean of the fused fixes' steps; none of these reports
+    // came with a shot, so --shots-only scores nothing.
+    double steps = 0.0;
+    for (int k = 0; k < 10; ++k)
+      steps += results[static_cast<size_t>(k)]["filter"]["iterations"].get<int>();
+    std::string truth = "report_id,lat,lon\n";
+    for (int k = 0; k < 10; ++k) {
+      const Geodetic at = frame.ToGeodetic(Eigen::Vector3d(0.0, 2.0 * k, 0.0));
+      truth += "k" + std::to_string(k) + "," + std::to_string(at.lat_deg) + "," +
+               std::to_string(at.lon_deg) + "\n";
+    }
+    testing::WriteTextFile(dir.File("truth.csv"), truth);
+    testing::WriteTextFile(dir.File("located.jsonl"), run.out);
+    const std::string scored =
+        "--json --results " + dir.File("located.jsonl") + " --truth " + dir.File("truth.csv");
+    const auto table = RunProjectCommand("evaluate", scored);
+    ASSERT_EQ(table.exit_code, 0) << table.err;
+    const nlohmann::json rows = nlohmann::json::parse(table.out);
+    EXPECT_EQ(rows[0]["method"], "fused");
+    EXPECT_NEAR(rows[0]["mean_iterations"].get<double>(), steps / 10, 1e-12);
+    EXPECT_TRUE(rows[1]["mean_iterations"].is_number());  // the radio fix's solver iterations
+    const auto shots = RunProjectCommand("evaluate", scored + " --shots-only");
+    ASSERT_EQ(shots.exit_code, 0) << shots.err;
+    EXPECT_TRUE(nlohmann::json::parse(shots.out).empty());
     // Same seed, same bytes.
     EXPECT_EQ(RunProjectCommand("localizer", "locate" + inputs + mode).out, run.out) << mode;
   }

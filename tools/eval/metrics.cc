@@ -47,6 +47,9 @@ ScoredEstimate ScoreFix(const Json& fix, const std::string& method, const TruthR
   position.lon_deg = Number(*location, "lng", path, line, field + "location.");
   CheckGeodetic(position, path, line);
   estimate.accuracy_m = Number(fix, "accuracy", path, line, field);
+  if (fix.contains("iterations")) {
+    estimate.iterations = static_cast<int>(Number(fix, "iterations", path, line, field));
+  }
   const EnuFrame frame(truth.position);
   estimate.error_m = frame.ToEnu(position).head<2>().norm();
   return estimate;
@@ -69,6 +72,8 @@ ErrorSummary Summarize(const std::vector<ScoredEstimate>& estimates) {
   std::vector<double> radii;
   double squares = 0.0;
   int64_t covered = 0;
+  double iterations = 0.0;
+  int64_t with_iterations = 0;
   for (const ScoredEstimate& estimate : estimates) {
     ++summary.reports;
     if (estimate.status == "failed") {
@@ -80,6 +85,10 @@ ErrorSummary Summarize(const std::vector<ScoredEstimate>& estimates) {
     squares += estimate.error_m * estimate.error_m;
     radii.push_back(estimate.accuracy_m);
     if (estimate.error_m <= estimate.accuracy_m) ++covered;
+    if (estimate.iterations >= 0) {
+      iterations += estimate.iterations;
+      ++with_iterations;
+    }
   }
   summary.placed = static_cast<int64_t>(errors.size());
   if (summary.placed == 0) return summary;
@@ -90,13 +99,15 @@ ErrorSummary Summarize(const std::vector<ScoredEstimate>& estimates) {
   summary.rmse_m = std::sqrt(squares / placed);
   summary.median_accuracy_m = Quantile(radii, 0.5);
   summary.coverage = static_cast<double>(covered) / placed;
+  summary.mean_iterations =
+      with_iterations > 0 ? iterations / static_cast<double>(with_iterations) : NAN;
   return summary;
 }
 
 std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
                                          const std::vector<TruthRecord>& truth,
-                                         const std::string& default_method,
-                                         int64_t* without_truth) {
+                                         const std::string& default_method, int64_t* without_truth,
+                                         bool shots_only) {
   std::unordered_map<std::string, const TruthRecord*> truth_by_id;
   for (const TruthRecord& record : truth) truth_by_id[record.report_id] = &record;
   std::ifstream in(results_path);
@@ -123,6 +134,7 @@ std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
                        "report '" + first->first + "' has a result on line " +
                            std::to_string(first->second) + " already");
     }
+    if (shots_only && !result.contains("image")) continue;
     const auto found = truth_by_id.find(id->get<std::string>());
     if (found == truth_by_id.end()) {
       ++skipped;

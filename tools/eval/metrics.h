@@ -19,7 +19,8 @@ struct ScoredEstimate {
   std::string status;       // "ok", "coarse" or "failed"
   double error_m = 0.0;     // horizontal, to the truth; unset when failed
   double accuracy_m = 0.0;  // the reported radius
-  int64_t line = 0;         // in the result file
+  int iterations = -1;  // the fix's own "iterations" (filter steps, solver iterations); -1: none
+  int64_t line = 0;     // in the result file
 };
 
 struct ErrorSummary {
@@ -36,6 +37,8 @@ struct ErrorSummary {
   double median_accuracy_m = 0.0;  // the reported radius
   // Share of the placed reports whose error is at most their accuracy.
   double coverage = 0.0;
+  // Mean "iterations" over the placed estimates that state it; NaN when none.
+  double mean_iterations = 0.0;
 };
 
 // The q-quantile (0 <= q <= 1) of `values` (type 7); 0 for none.
@@ -47,12 +50,13 @@ ErrorSummary Summarize(const std::vector<ScoredEstimate>& estimates);
 // command's "estimates" array, else the top-level fix under `default_method`)
 // and scores each estimate against `truth` by report_id. Results without a
 // truth are counted in `without_truth` and skipped; a report with two result
-// lines is refused. Throws InputError naming the line and field, IoError if
+// lines is refused. With `shots_only`, only results that carry an "image"
+// (a shot's report) are scored. Throws InputError naming the line and field, IoError if
 // unreadable.
 std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
                                          const std::vector<TruthRecord>& truth,
                                          const std::string& default_method,
-                                         int64_t* without_truth = nullptr);
+                                         int64_t* without_truth = nullptr, bool shots_only = false);
 
 // Summaries by method, in order of first appearance in the results.
 std::vector<std::pair<std::string, ErrorSummary>> SummarizeByMethod(
