@@ -15,7 +15,7 @@ bimodal_test(vision_test LABEL unit SOURCES vision_test.cc
 bimodal_test(radio_estimators_test LABEL unit SOURCES radio_estimators_test.cc
   DEPS bimodal::localizer_lib)
 bimodal_test(radio_command_test LABEL unit SOURCES radio_command_test.cc
-  DEPS bimodal::util bimodal::geodesy nlohmann_json::nlohmann_json)
+  DEPS bimodal::util bimodal::geodesy bimodal::tables nlohmann_json::nlohmann_json)
 add_dependencies(radio_command_test localizer evaluate)
 bimodal_test(radio_realdata_test LABEL realdata SOURCES radio_realdata_test.cc
   DEPS bimodal::localizer_lib bimodal::eval)

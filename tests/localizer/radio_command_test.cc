@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "shared/geodesy/geodesy.h"
+#include "shared/tables/csv.h"
 #include "shared/util/file.h"
 #include "tests/helpers/run_command.h"
 #include "tests/helpers/temp_dir.h"
@@ -429,6 +430,16 @@ TEST(RadioCommandTest, LocateFusesReportsAloneAndTracked) {
     const auto shots = RunProjectCommand("evaluate", scored + " --shots-only");
     ASSERT_EQ(shots.exit_code, 0) << shots.err;
     EXPECT_TRUE(nlohmann::json::parse(shots.out).empty());
+    // --per-report: one CSV row per scored estimate, the fused fix's error
+    // within its radius (as asserted above).
+    const auto rows_csv =
+        RunProjectCommand("evaluate", scored + " --per-report " + dir.File("errors.csv"));
+    ASSERT_EQ(rows_csv.exit_code, 0) << rows_csv.err;
+    const CsvTable errors = ReadCsvFile(dir.File("errors.csv"));
+    ASSERT_EQ(errors.num_rows(), 20u);  // 10 reports x (fused, ml)
+    EXPECT_EQ(errors.GetString(0, "report_id"), "k0");
+    EXPECT_EQ(errors.GetString(0, "method"), "fused");
+    EXPECT_LT(errors.GetDouble(0, "error_m"), errors.GetDouble(0, "accuracy_m"));
     // Same seed, same bytes.
     EXPECT_EQ(RunProjectCommand("localizer", "locate" + inputs + mode).out, run.out) << mode;
   }
