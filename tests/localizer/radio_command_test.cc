@@ -287,6 +287,7 @@ TEST(RadioCommandTest, CalibrateAndEvaluateRoundTrip) {
   const nlohmann::json none = nlohmann::json::parse(failed.out);
   EXPECT_EQ(none[0]["failed"], 1);
   EXPECT_TRUE(none[0]["median_m"].is_null());
+  EXPECT_TRUE(none[0]["mean_iterations"].is_null());
   // Truth that is not CSV of the right shape: named by line and field.
   testing::WriteTextFile(dir.File("bad_truth.csv"), "report_id,lat,lon\nr0,95,121\n");
   const auto bad = RunProjectCommand("evaluate", "--results " + dir.File("results.jsonl") +

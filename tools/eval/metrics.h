@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -37,8 +38,9 @@ struct ErrorSummary {
   double median_accuracy_m = 0.0;  // the reported radius
   // Share of the placed reports whose error is at most their accuracy.
   double coverage = 0.0;
-  // Mean "iterations" over the placed estimates that state it; NaN when none.
-  double mean_iterations = 0.0;
+  // Mean "iterations" over the placed estimates that state it; NaN when none
+  // (also when nothing was placed).
+  double mean_iterations = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The q-quantile (0 <= q <= 1) of `values` (type 7); 0 for none.
