@@ -35,6 +35,9 @@ bimodal_library(eval_radio
   DEPS bimodal::localizer_lib nlohmann_json::nlohmann_json)
 bimodal_executable(crossval SOURCES crossval.cc
   DEPS bimodal::eval_radio bimodal::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
+# The Cramer-Rao bound of radio positioning at the true positions (issue 11).
+bimodal_executable(crb SOURCES crb.cc
+  DEPS bimodal::localizer_lib bimodal::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # Benchmarks (Google Benchmark): kernels against baselines run side by side.
 if(BIMODAL_BUILD_BENCHMARKS)

@@ -16,7 +16,7 @@ bimodal_test(radio_estimators_test LABEL unit SOURCES radio_estimators_test.cc
   DEPS bimodal::localizer_lib)
 bimodal_test(radio_command_test LABEL unit SOURCES radio_command_test.cc
   DEPS bimodal::util bimodal::geodesy bimodal::tables nlohmann_json::nlohmann_json)
-add_dependencies(radio_command_test localizer evaluate)
+add_dependencies(radio_command_test localizer evaluate crb)
 bimodal_test(radio_realdata_test LABEL realdata SOURCES radio_realdata_test.cc
   DEPS bimodal::localizer_lib bimodal::eval)
 bimodal_test(fingerprint_test LABEL unit SOURCES fingerprint_test.cc

@@ -462,5 +462,65 @@ TEST(RadioCommandTest, LocateFusesReportsAloneAndTracked) {
   }
 }
 
+// crb: four masts at phone height 500 m north, south, east and west of the
+// phone, rho 0: the information is 2 b / d^2 per axis, b = (10 n / (sigma
+// ln 10))^2 (Patwari et al. 2003), so sqrt(trace(CRB)) = d sigma ln 10 /
+// (10 n) = 197.4 m. The central differences of the mean's Jacobian (0.5 m)
+// are exact to far below the 0.1% asked. Two cells leave a direction
+// unobservable (failed); a report without truth is skipped.
+TEST(RadioCommandTest, CramerRaoBoundMatchesTheClosedForm) {
+  testing::TempDir dir;
+  const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
+  std::string cells = "cell_id,lat,lon,height_m\n";
+  for (const auto& [id, east, north] :
+       {std::tuple{'n', 0.0, 500.0}, {'s', 0.0, -500.0}, {'e', 500.0, 0.0}, {'w', -500.0, 0.0}}) {
+    const Geodetic at = frame.ToGeodetic(Eigen::Vector3d(east, north, 0.0));
+    char row[64];
+    std::snprintf(row, sizeof(row), "%c,%.9f,%.9f,1.5\n", id, at.lat_deg, at.lon_deg);
+    cells += row;
+  }
+  testing::WriteTextFile(dir.File("cells.csv"), cells);
+  testing::WriteTextFile(dir.File("model.json"), R"({"format": "bimodal-radio-model",
+      "version": 1, "model": "log-distance", "parameters": {"ref_power_dbm": 15,
+      "path_loss_exponent": 3.5, "shadowing_sigma_db": 6}, "shadowing_correlation": 0,
+      "receiver_height_m": 1.5})");
+  testing::WriteTextFile(dir.File("reports.csv"),
+                         "report_id,cell_id,rss_dbm\n"
+                         "four,n,-80\nfour,s,-81\nfour,e,-79\nfour,w,-82\n"
+                         "two,n,-80\ntwo,s,-81\n"
+                         "untrue,n,-80\nuntrue,e,-80\nuntrue,w,-80\n");
+  char truth[96];
+  std::snprintf(truth, sizeof(truth), "report_id,lat,lon\nfour,%.9f,%.9f\ntwo,%.9f,%.9f\n",
+                frame.origin().lat_deg, frame.origin().lon_deg, frame.origin().lat_deg,
+                frame.origin().lon_deg);
+  testing::WriteTextFile(dir.File("truth.csv"), truth);
+  const std::string inputs = "--cells " + dir.File("cells.csv") + " --reports " +
+                             dir.File("reports.csv") + " --model " + dir.File("model.json") +
+                             " --truth " + dir.File("truth.csv");
+  const auto run = RunProjectCommand("crb", inputs + " --per-report " + dir.File("crb.csv"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("1 reports have no truth"));
+  const nlohmann::json rows = nlohmann::json::parse(run.out);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0]["method"], "crb");
+  EXPECT_EQ(rows[0]["n"], 2);
+  EXPECT_EQ(rows[0]["placed"], 1);
+  EXPECT_EQ(rows[0]["failed"], 1);
+  const double expected = 500.0 * 6.0 * std::log(10.0) / 35.0;
+  EXPECT_NEAR(rows[0]["median_m"].get<double>(), expected, 1e-3 * expected);
+  EXPECT_THAT(ReadFileToString(dir.File("crb.csv")),
+              ::testing::StartsWith("report_id,cells,bound_m\nfour,4,197."));
+  EXPECT_THAT(ReadFileToString(dir.File("crb.csv")), HasSubstr("\ntwo,2,\n"));
+  // A missing model: exit 4, the per-report file left alone.
+  testing::WriteTextFile(dir.File("crb.csv"), "previous\n");
+  const auto missing = RunProjectCommand(
+      "crb", "--cells " + dir.File("cells.csv") + " --reports " + dir.File("reports.csv") +
+                 " --model " + dir.File("none.json") + " --truth " + dir.File("truth.csv") +
+                 " --per-report " + dir.File("crb.csv"));
+  EXPECT_EQ(missing.exit_code, 4) << missing.err;
+  EXPECT_THAT(missing.err, HasSubstr("none.json"));
+  EXPECT_EQ(ReadFileToString(dir.File("crb.csv")), "previous\n");
+}
+
 }  // namespace
 }  // namespace bimodal

@@ -255,7 +255,7 @@ void BM_FusionUpdate(benchmark::State& state) {
   std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
   state.counters["median_error_m"] = errors[errors.size() / 2];
   state.counters["coverage"] = covered / static_cast<double>(errors.size());
-  state.counters["iterations"] = iterations / static_cast<double>(errors.size());
+  state.counters["filter_iterations"] = iterations / static_cast<double>(errors.size());
 }
 BENCHMARK(BM_FusionUpdate)->Arg(25)->Arg(100)->Arg(300)->Arg(1000)->Arg(3000);
 
