@@ -39,9 +39,9 @@ int Main(int argc, char** argv) {
       "sqrt(trace) in metres (the RMS error floor of an unbiased estimator from the heard "
       "cells' powers under the model; cells not heard, quantisation and saturation are not "
       "in it). Prints JSON in evaluate's form (method \"crb\"): n, placed = reports with a "
-      "finite bound, failed = reports whose cells leave a direction unobservable (fewer than "
-      "3 cells, or all on one line), and the median, 67th and 95th percentile and RMS of "
-      "the finite bounds.",
+      "finite bound, failed = reports whose known cells leave a direction unobservable (none "
+      "or one, or all on one line through the phone), and the median, 67th and 95th "
+      "percentile and RMS of the finite bounds.",
       "crb"};
   CommonFlags flags;
   AddCommonFlags(app, "crb", flags);

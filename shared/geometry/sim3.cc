@@ -11,35 +11,19 @@ namespace {
 // the line (or everything, for one point) is then unobservable.
 constexpr double kMinSpreadRatio = 1e-9;
 
-// The principal axes of the columns of `points` (3 x n).
-PrincipalAxes AxesOfColumns(const Eigen::Matrix3Xd& points) {
-  PrincipalAxes axes;
-  if (points.cols() == 0) return axes;
-  axes.centroid = points.rowwise().mean();
-  const Eigen::Matrix3Xd centred = points.colwise() - axes.centroid;
-  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred, Eigen::ComputeThinU);
-  axes.singular = svd.singularValues();
-  axes.axis = svd.matrixU().col(0);
-  return axes;
-}
-
-Eigen::Matrix3Xd Columns(const std::vector<Eigen::Vector3d>& points) {
-  Eigen::Matrix3Xd columns(3, static_cast<Eigen::Index>(points.size()));
-  for (size_t i = 0; i < points.size(); ++i) {
-    columns.col(static_cast<Eigen::Index>(i)) = points[i];
-  }
-  return columns;
-}
-
 std::optional<Eigen::Matrix4d> Umeyama(const std::vector<Eigen::Vector3d>& points_a,
                                        const std::vector<Eigen::Vector3d>& points_b,
                                        bool with_scale) {
   if (points_a.size() != points_b.size() || points_a.size() < 3) return std::nullopt;
-  const Eigen::Matrix3Xd a = Columns(points_a);
-  const Eigen::Matrix3Xd b = Columns(points_b);
-  if (!SpreadOffLine(AxesOfColumns(a), kMinSpreadRatio) ||
-      !SpreadOffLine(AxesOfColumns(b), kMinSpreadRatio)) {
+  if (!SpreadOffLine(ComputePrincipalAxes(points_a), kMinSpreadRatio) ||
+      !SpreadOffLine(ComputePrincipalAxes(points_b), kMinSpreadRatio)) {
     return std::nullopt;
+  }
+  Eigen::Matrix3Xd a(3, points_a.size());
+  Eigen::Matrix3Xd b(3, points_b.size());
+  for (size_t i = 0; i < points_a.size(); ++i) {
+    a.col(static_cast<Eigen::Index>(i)) = points_a[i];
+    b.col(static_cast<Eigen::Index>(i)) = points_b[i];
   }
   const Eigen::Matrix4d transform = Eigen::umeyama(a, b, with_scale);
   if (!transform.allFinite()) return std::nullopt;
@@ -49,7 +33,18 @@ std::optional<Eigen::Matrix4d> Umeyama(const std::vector<Eigen::Vector3d>& point
 }  // namespace
 
 PrincipalAxes ComputePrincipalAxes(const std::vector<Eigen::Vector3d>& points) {
-  return AxesOfColumns(Columns(points));
+  PrincipalAxes axes;
+  if (points.empty()) return axes;
+  Eigen::Matrix3Xd centred(3, static_cast<Eigen::Index>(points.size()));
+  for (size_t i = 0; i < points.size(); ++i) {
+    centred.col(static_cast<Eigen::Index>(i)) = points[i];
+  }
+  axes.centroid = centred.rowwise().mean();
+  centred.colwise() -= axes.centroid;
+  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred, Eigen::ComputeThinU);
+  axes.singular = svd.singularValues();
+  axes.axis = svd.matrixU().col(0);
+  return axes;
 }
 
 bool SpreadOffLine(const PrincipalAxes& axes, double min_ratio) {

@@ -466,8 +466,9 @@ TEST(RadioCommandTest, LocateFusesReportsAloneAndTracked) {
 // phone, rho 0: the information is 2 b / d^2 per axis, b = (10 n / (sigma
 // ln 10))^2 (Patwari et al. 2003), so sqrt(trace(CRB)) = d sigma ln 10 /
 // (10 n) = 197.4 m. The central differences of the mean's Jacobian (0.5 m)
-// are exact to far below the 0.1% asked. Two cells leave a direction
-// unobservable (failed); a report without truth is skipped.
+// are exact to far below the 0.1% asked. Two cells on one line through the
+// phone (n and s) leave the east direction unobservable (failed); a report
+// without truth is skipped.
 TEST(RadioCommandTest, CramerRaoBoundMatchesTheClosedForm) {
   testing::TempDir dir;
   const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
