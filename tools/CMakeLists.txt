@@ -25,8 +25,7 @@ bimodal_executable(make-sample SOURCES make_sample.cc DEPS bimodal::sim CLI11::C
 # Evaluation (issues 8-11): results against ground truth.
 bimodal_library(eval
   SOURCES eval/metrics.cc
-  DEPS bimodal::tables bimodal::geodesy
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  DEPS bimodal::tables bimodal::geodesy nlohmann_json::nlohmann_json)
 bimodal_executable(evaluate SOURCES evaluate.cc
   DEPS bimodal::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Grouped cross-validation of the radio estimators on drive tests (issue 9).

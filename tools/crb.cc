@@ -6,6 +6,7 @@
 // leaves out: the cells not heard (censoring), 1 dB quantisation and
 // saturation, and the prior of a bounded area; so an estimator that uses them
 // (ml does) can come below it on a few reports.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <iomanip>
@@ -96,26 +97,20 @@ int Main(int argc, char** argv) {
                    << ")";
     }
     if (!per_report.empty()) WriteFileAtomically(per_report, csv.str());
+    // The bounds in evaluate's summary; no radius, so no coverage.
+    ErrorSummary summary;
+    summary.reports = reports;
+    summary.placed = static_cast<int64_t>(bounds.size());
+    summary.failed = reports - summary.placed;
+    summary.median_m = Quantile(bounds, 0.5);
+    summary.p67_m = Quantile(bounds, 0.67);
+    summary.p95_m = Quantile(bounds, 0.95);
     double squares = 0.0;
     for (const double bound : bounds) squares += bound * bound;
-    const bool any = !bounds.empty();
-    const auto statistic = [any](double value) {
-      return any ? nlohmann::ordered_json(value) : nlohmann::ordered_json();
-    };
-    const nlohmann::ordered_json row = {
-        {"method", "crb"},
-        {"n", reports},
-        {"placed", bounds.size()},
-        {"coarse", 0},
-        {"failed", reports - static_cast<int64_t>(bounds.size())},
-        {"median_m", statistic(Quantile(bounds, 0.5))},
-        {"p67_m", statistic(Quantile(bounds, 0.67))},
-        {"p95_m", statistic(Quantile(bounds, 0.95))},
-        {"rmse_m", statistic(any ? std::sqrt(squares / static_cast<double>(bounds.size())) : 0.0)},
-        {"median_accuracy_m", nullptr},
-        {"coverage", nullptr},
-        {"mean_iterations", nullptr},
-        {"truth_without_result", nullptr}};
+    summary.rmse_m = std::sqrt(squares / static_cast<double>(std::max<size_t>(1, bounds.size())));
+    summary.median_accuracy_m = std::numeric_limits<double>::quiet_NaN();
+    summary.coverage = std::numeric_limits<double>::quiet_NaN();
+    const nlohmann::ordered_json row = SummaryJson("crb", summary, std::nullopt);
     std::cout << nlohmann::ordered_json::array({row}).dump(2) << "\n";
     return static_cast<int>(kExitSuccess);
   });

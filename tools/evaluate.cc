@@ -3,9 +3,9 @@
 // and 95th percentile and RMS horizontal error, the median reported radius, and
 // the coverage (the share of placed reports whose error is at most their
 // reported radius, which should be near the radius's 95%).
-#include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <unordered_set>
@@ -88,28 +88,9 @@ int Main(int argc, char** argv) {
     }
     nlohmann::ordered_json out = nlohmann::ordered_json::array();
     for (const auto& [name, s] : summaries) {
-      nlohmann::ordered_json row = {{"method", name},
-                                    {"n", s.reports},
-                                    {"placed", s.placed},
-                                    {"coarse", s.coarse},
-                                    {"failed", s.failed}};
-      // null, not 0, for a method that placed nothing.
-      const bool placed = s.placed > 0;  // a structured binding cannot be captured (C++17)
-      const auto statistic = [placed](double value) {
-        return placed ? nlohmann::ordered_json(value) : nlohmann::ordered_json();
-      };
-      row["median_m"] = statistic(s.median_m);
-      row["p67_m"] = statistic(s.p67_m);
-      row["p95_m"] = statistic(s.p95_m);
-      row["rmse_m"] = statistic(s.rmse_m);
-      row["median_accuracy_m"] = statistic(s.median_accuracy_m);
-      row["coverage"] = statistic(s.coverage);
-      row["mean_iterations"] = std::isfinite(s.mean_iterations)
-                                   ? nlohmann::ordered_json(s.mean_iterations)
-                                   : nlohmann::ordered_json();
-      row["truth_without_result"] =
-          shots_only ? nlohmann::ordered_json() : nlohmann::ordered_json(missing);
-      out.push_back(std::move(row));
+      out.push_back(SummaryJson(
+          name, s,
+          shots_only ? std::nullopt : std::optional<int64_t>(static_cast<int64_t>(missing))));
     }
     std::cout << out.dump(2) << "\n";
     return static_cast<int>(kExitSuccess);

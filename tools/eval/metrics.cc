@@ -178,6 +178,30 @@ std::vector<std::pair<std::string, ErrorSummary>> SummarizeByMethod(
   return summaries;
 }
 
+nlohmann::ordered_json SummaryJson(const std::string& method, const ErrorSummary& summary,
+                                   std::optional<int64_t> truth_without_result) {
+  const bool placed = summary.placed > 0;
+  const auto statistic = [placed](double value) {
+    return placed && std::isfinite(value) ? nlohmann::ordered_json(value)
+                                          : nlohmann::ordered_json();
+  };
+  nlohmann::ordered_json row = {{"method", method},
+                                {"n", summary.reports},
+                                {"placed", summary.placed},
+                                {"coarse", summary.coarse},
+                                {"failed", summary.failed}};
+  row["median_m"] = statistic(summary.median_m);
+  row["p67_m"] = statistic(summary.p67_m);
+  row["p95_m"] = statistic(summary.p95_m);
+  row["rmse_m"] = statistic(summary.rmse_m);
+  row["median_accuracy_m"] = statistic(summary.median_accuracy_m);
+  row["coverage"] = statistic(summary.coverage);
+  row["mean_iterations"] = statistic(summary.mean_iterations);
+  row["truth_without_result"] = truth_without_result ? nlohmann::ordered_json(*truth_without_result)
+                                                     : nlohmann::ordered_json();
+  return row;
+}
+
 std::string SummaryTable(const std::vector<std::pair<std::string, ErrorSummary>>& summaries) {
   std::string out;
   char row[256];

@@ -6,8 +6,11 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "shared/tables/truth.h"
 
@@ -63,6 +66,14 @@ std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
 // Summaries by method, in order of first appearance in the results.
 std::vector<std::pair<std::string, ErrorSummary>> SummarizeByMethod(
     const std::vector<ScoredEstimate>& estimates);
+
+// One summary as `evaluate --json` prints it: method, n, placed, coarse,
+// failed, median_m, p67_m, p95_m, rmse_m, median_accuracy_m, coverage,
+// mean_iterations, truth_without_result. A statistic is null when nothing was
+// placed or when it is NaN (not defined for the method); truth_without_result
+// is null when not given.
+nlohmann::ordered_json SummaryJson(const std::string& method, const ErrorSummary& summary,
+                                   std::optional<int64_t> truth_without_result);
 
 // A fixed-width table of the summaries (one row per method; "-" for the
 // statistics of a method that placed nothing).
