@@ -107,7 +107,7 @@ VisionEvidence Locator::VisionOf(const VisionResult& result) const {
     VisualCandidate candidate;
     candidate.position = MapToFusion(CameraCenterInWorld(place.pose.cam_from_world));
     candidate.covariance = place.pose.center_covariance_in_world.topLeftCorner<2, 2>();
-    candidate.covariance.diagonal().array() += result.registration_variance;
+    candidate.covariance.diagonal().array() += place.registration_variance;
     candidate.covariance.diagonal() = candidate.covariance.diagonal().cwiseMax(floor);
     if (!candidate.covariance.allFinite()) continue;
     candidate.prior = right * place.probability;

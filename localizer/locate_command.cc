@@ -93,6 +93,9 @@ void AddLocateCommand(CLI::App& app, LocateCommand& c) {
                    "Retrieval restricted to this many radio radii (plus 50 m) about the radio "
                    "fix; 0: the whole map")
       ->capture_default_str();
+  locate->add_flag("!--map-registration-rms", c.vision.key_frame_registration_errors,
+                   "Vision: add the map's registration_rms to every pose's covariance, not the "
+                   "registration errors of the key frames that see it (for comparison)");
   locate->add_option("--seed", f.seed, "Seed of the filter and of RANSAC")->capture_default_str();
   locate->add_option("--png", c.png,
                      "PNG of the first result's particle cloud over the map's landmarks, with "

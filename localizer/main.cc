@@ -79,6 +79,10 @@ void AddVisionCommand(CLI::App& app, VisionCommand& c) {
       ->add_option("--max-error", c.options.pose.ransac.max_error,
                    "RANSAC inlier threshold, pixels at the detection size")
       ->capture_default_str();
+  vision->add_flag("!--map-registration-rms", c.options.key_frame_registration_errors,
+                   "Add the map's registration_rms to every pose's covariance, not the "
+                   "registration errors of the key frames that see it (as for a map of format "
+                   "1.0; for comparison)");
   vision->add_option("--seed", c.options.seed, "RANSAC seed")->capture_default_str();
   vision->add_option("--debug-image", c.debug_image,
                      "PNG of the shot beside the best key frame with the inlier matches (one "

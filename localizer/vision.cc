@@ -213,8 +213,26 @@ VisualPlace VisionLocalizer::PosePlace(const Camera& camera, const std::vector<K
       if (place.pose.inlier_mask[i]) place.inlier_landmarks.push_back(landmark_of[i]);
     }
     std::sort(place.inlier_landmarks.begin(), place.inlier_landmarks.end());
+    place.registration_variance = RegistrationVariance(place.inlier_landmarks);
   }
   return place;
+}
+
+double VisionLocalizer::RegistrationVariance(const std::vector<size_t>& landmarks) const {
+  double sum = 0.0;
+  size_t count = 0;
+  for (const size_t l : landmarks) {
+    if (!options_.key_frame_registration_errors) break;
+    for (const size_t k : frames_of_landmark_[l]) {
+      if (const std::optional<double>& error = map_.key_frames[k].registration_error) {
+        sum += *error * *error;
+        ++count;
+      }
+    }
+  }
+  const double mean_square =
+      count > 0 ? sum / static_cast<double>(count) : registration_rms_ * registration_rms_;
+  return mean_square / 3.0;
 }
 
 VisionResult VisionLocalizer::Localize(const Shot& shot,
@@ -391,8 +409,8 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
   result.cam_from_map = best.pose.cam_from_world;
   result.position_in_map = CameraCenterInWorld(best.pose.cam_from_world);
   if (best.pose.has_covariance) result.position_covariance = best.pose.center_covariance_in_world;
-  // The map's own registration error, spread evenly over the three axes.
-  result.registration_variance = registration_rms_ * registration_rms_ / 3.0;
+  // The map's own registration error where the pose was found.
+  result.registration_variance = best.registration_variance;
   result.position_covariance.diagonal().array() += result.registration_variance;
   const Eigen::Vector3d axis =
       best.pose.cam_from_world.rotation.inverse() * Eigen::Vector3d::UnitZ();
@@ -529,6 +547,7 @@ nlohmann::json VisionResultJson(const Map& map, const Shot& shot, const VisionRe
       p["probability"] = place.probability;
       p["inside_area"] = place.inside_area;
       p["pose"] = PoseJson(place.pose.cam_from_world);
+      p["registration_rms"] = std::sqrt(3.0 * place.registration_variance);
       if (place.pose.has_covariance) {
         p["position_covariance"] = Matrix3Json(place.pose.center_covariance_in_world);
       }

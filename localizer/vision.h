@@ -73,6 +73,11 @@ struct VisionOptions {
   // The map's area: the box of key-frame centres and the 2nd-98th percentile
   // of landmarks, grown by this fraction of its diagonal on every side.
   double area_margin = 0.25;
+  // The registration error added to a pose's covariance: the key frames'
+  // own where they have one (maps of format 1.1), else the map's
+  // registration_rms; false takes the map's registration_rms everywhere, as
+  // before format 1.1 (for comparison).
+  bool key_frame_registration_errors = true;
   uint64_t seed = 1;
 
   void Check() const;  // throws ConfigError naming the field
@@ -88,6 +93,12 @@ struct VisualPlace {
   std::vector<size_t> inlier_landmarks;  // indices into Map::landmarks
   double probability = 0.0;              // among the posed places (0 when not posed)
   bool inside_area = true;
+  // The map's registration error where the place lies, spread evenly over
+  // the three axes (map units^2 on each): the mean of the squared
+  // registration errors of the key frames seeing its inliers, one term per
+  // observation (so the frames that see most of it count most), or the map's
+  // registration_rms squared where none of them has one.
+  double registration_variance = 0.0;
 
   double retrieval_probability() const { return std::exp(log_retrieval_mass); }
 };
@@ -109,14 +120,11 @@ struct VisionResult {
   // Of places[0] when it was posed (accepted or not):
   Rigid3d cam_from_map;
   Eigen::Vector3d position_in_map = Eigen::Vector3d::Zero();
-  // The pose's (from the inliers) plus the map's registration variance
-  // (kRegistrationRmsParameter squared / 3 on each axis); map units^2. The
-  // registration RMS of a geotagged map includes the GPS noise of the tags,
-  // so this errs on the large side there; the landmarks' own errors are not
-  // modelled.
+  // The pose's (from the inliers) plus the place's registration variance on
+  // each axis; map units^2. The registration errors of a geotagged map
+  // include the GPS noise of its tags, so this errs on the large side there.
   Eigen::Matrix3d position_covariance = Eigen::Matrix3d::Zero();
-  // The map's registration variance added on each axis (map units^2), for
-  // the covariance of the other places.
+  // places[0]'s registration variance (map units^2 on each axis).
   double registration_variance = 0.0;
   // Of the optical axis: clockwise from the map's +y, and above its x-y
   // plane. True heading and pitch when the map is geo-registered (ENU); in a
@@ -160,6 +168,8 @@ class VisionLocalizer {
                         const std::vector<LandmarkMatch>& matches,
                         const std::vector<char>& in_place, const AbsolutePoseOptions& pose,
                         uint64_t seed) const;
+  // VisualPlace::registration_variance of a place with these inliers.
+  double RegistrationVariance(const std::vector<size_t>& landmarks) const;
 
   const Map& map_;
   VisionOptions options_;
@@ -170,7 +180,7 @@ class VisionLocalizer {
   std::vector<std::vector<size_t>> frames_of_landmark_;  // indices into Map::key_frames
   std::vector<std::vector<size_t>> neighbours_;          // covisible key frames, most first
   Area area_;
-  double registration_rms_ = 0.0;  // map units
+  double registration_rms_ = 0.0;  // map units; where no key frame has its own error
 };
 
 // The vision result as the JSON of FORMATS.md ("Localization result"): the

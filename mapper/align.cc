@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -80,8 +81,15 @@ AlignResult AlignMap(const Map& reference, const std::string& reference_name,
   for (size_t i = 0; i < from.size(); ++i) {
     result.residuals.push_back((fit.b_from_a * from[i] - to[i]).norm());
   }
+  // Every key frame's distance to the reference, inlier or not: where the
+  // map is off the reference, a position found there inherits it.
+  std::map<std::string, double> error_of;
+  for (size_t i = 0; i < from.size(); ++i) error_of[result.names[i]] = result.residuals[i];
   for (KeyFrame& frame : map->key_frames) {
     frame.cam_from_map = fit.b_from_a.TransformPose(frame.cam_from_map);
+    const auto error = error_of.find(frame.name);
+    frame.registration_error =
+        error == error_of.end() ? std::nullopt : std::optional<double>(error->second);
     const auto it = rotation_of.find(frame.name);
     if (it != rotation_of.end()) {
       result.rotation_errors_deg.push_back(frame.cam_from_map.rotation.angularDistance(it->second) *
@@ -92,7 +100,12 @@ AlignResult AlignMap(const Map& reference, const std::string& reference_name,
     landmark.position_in_map = fit.b_from_a * landmark.position_in_map;
   }
   map->origin = options.origin;
-  map->build.parameters[kRegistrationRmsParameter] = FormatShortest(fit.rms_error);
+  // Over every common key frame, as `mapper build` over every geotag (the
+  // fit's own rms_error leaves out the outliers).
+  double sum = 0.0;
+  for (const double residual : result.residuals) sum += residual * residual;
+  map->build.parameters[kRegistrationRmsParameter] =
+      FormatShortest(std::sqrt(sum / static_cast<double>(result.residuals.size())));
   return result;
 }
 

@@ -145,6 +145,7 @@ Map ToMap(const Reconstruction& r, const FrontEndResult& front,
     key.camera_id = kCameraId;
     key.cam_from_map = image.cam_from_world;
     key.geotag = front.geotags[static_cast<size_t>(image.frame)];
+    if (origin) key.registration_error = DistanceToGeotag(image);
     key.keypoints = image.features.keypoints;
     key.descriptors = image.features.descriptors;
     key.landmark_ids.reserve(image.point_of_keypoint.size());

@@ -38,6 +38,9 @@ Json KeyFramePoint(const KeyFrame& key_frame, const Geodetic& centre) {
     properties["geotag_accuracy_m"] = geotag.accuracy_m;
     properties["geotag_interpolated"] = geotag.interpolated;
   }
+  if (key_frame.registration_error) {
+    properties["registration_error_m"] = *key_frame.registration_error;
+  }
   return Feature(Json{{"type", "Point"}, {"coordinates", Position(centre)}}, std::move(properties));
 }
 

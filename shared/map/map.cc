@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "shared/util/error.h"
+#include "shared/util/numbers.h"
 
 namespace bimodal {
 namespace {
@@ -159,6 +160,11 @@ IdIndex CheckKeyFrames(const std::vector<KeyFrame>& frames, const IdIndex& camer
     }
     CheckPose(frame.cam_from_map, origin_name, field + ".cam_from_map");
     if (frame.geotag) CheckGeotag(*frame.geotag, origin_name, field + ".geotag");
+    if (frame.registration_error &&
+        !(std::isfinite(*frame.registration_error) && *frame.registration_error >= 0.0)) {
+      throw InputError(origin_name, 0, field + ".registration_error",
+                       "not a finite distance >= 0: " + FormatShortest(*frame.registration_error));
+    }
     CheckKeyFrameFeatures(frame, field, landmark_ids, origin_name);
   }
   return index;

@@ -56,6 +56,11 @@ struct KeyFrame {
   // Landmark observed by each keypoint, or kNoLandmark.
   std::vector<uint64_t> landmark_ids;
   std::vector<uint8_t> signature;  // retrieval signature (layout owned by shared/features)
+  // Distance, in map units, from this key frame's centre to the position the
+  // map was registered to (its geotag after `mapper build`, its pose in the
+  // reference after `mapper align`): how far the map is off the world here.
+  // Unset where nothing was registered to (no geotag, not in the reference).
+  std::optional<double> registration_error;
 };
 
 inline constexpr uint64_t kNoLandmark = UINT64_MAX;
@@ -111,7 +116,8 @@ struct Map {
   // Throws InputError(origin_name, 0, field, ...) on a broken invariant:
   // duplicate ids, a key frame with an unknown camera, keypoint/descriptor
   // count mismatch, an observation of an unknown frame or keypoint, a
-  // non-finite pose or position, an invalid camera or origin.
+  // non-finite pose or position, a negative or non-finite registration error,
+  // an invalid camera or origin.
   void Check(const std::string& origin_name) const;
 };
 

@@ -1,5 +1,7 @@
 #include "shared/map/map_file.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <iterator>
 #include <stdexcept>
@@ -21,6 +23,7 @@ constexpr size_t kTrailerSize = 8;
 
 // Smallest encodings of one record, for refusing counts that cannot fit.
 constexpr size_t kMinCameraBytes = 4 + 4 + 4 + 4 * 8 + 1 + 4;
+constexpr double kUnknownRegistrationError = -1.0;  // in the file
 constexpr size_t kMinKeyFrameBytes = 4 + 4 + 4 + 7 * 8 + 1 + 4 + 4 + 4 + 4 + 4;
 constexpr size_t kKeypointBytes = 4 * 4;
 constexpr size_t kMinLandmarkBytes = 8 + 3 * 8 + 3 + 8 + 4 + 4;
@@ -94,6 +97,16 @@ std::string EncodeKeyFrames(const std::vector<KeyFrame>& frames) {
   ByteWriter out;
   out.Count(frames.size());
   for (const KeyFrame& frame : frames) EncodeKeyFrame(frame, out);
+  // Format 1.1: the registration errors, all or none.
+  const bool any = std::any_of(frames.begin(), frames.end(), [](const KeyFrame& frame) {
+    return frame.registration_error.has_value();
+  });
+  out.Count(any ? frames.size() : 0);
+  if (any) {
+    for (const KeyFrame& frame : frames) {
+      out.F64(frame.registration_error.value_or(kUnknownRegistrationError));
+    }
+  }
   return out.Release();
 }
 
@@ -230,6 +243,22 @@ void DecodeKeyFrames(ByteReader& in, Map& map) {
   for (uint32_t i = 0; i < count; ++i) {
     in.SetRecord("key_frames", i);
     DecodeKeyFrame(in, map.key_frames[i]);
+  }
+  in.ClearRecord();
+  if (in.remaining() == 0) return;  // format 1.0: no registration errors
+  const uint32_t errors = in.Count("registration_errors", 8);
+  if (errors != 0 && errors != count) {
+    in.Fail("registration_errors", std::to_string(errors) + " registration errors for " +
+                                       std::to_string(count) + " key frames (0 or one each)");
+  }
+  for (uint32_t i = 0; i < errors; ++i) {
+    in.SetRecord("registration_errors", i);
+    const double error = in.F64("registration_error");
+    if (error == kUnknownRegistrationError) continue;
+    if (!std::isfinite(error) || error < 0.0) {
+      in.Fail("registration_error", "not a distance >= 0 nor -1 (unknown)");
+    }
+    map.key_frames[i].registration_error = error;
   }
   in.ClearRecord();
 }

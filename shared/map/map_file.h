@@ -1,6 +1,6 @@
 // The map file: the project's own versioned binary format (docs/FORMATS.md, "Map").
 //
-// Byte layout, format 1.0. Everything is little-endian; floats (f32) and
+// Byte layout, format 1.1. Everything is little-endian; floats (f32) and
 // doubles (f64) are IEEE-754 bit patterns; u8/u16/u32/u64 unsigned, i32 two's
 // complement; "str" is u32 length + that many bytes (UTF-8, not terminated);
 // "bool" is a u8 that must be 0 or 1. Offsets are from the start of the file.
@@ -34,7 +34,10 @@
 //     u32 k, then k keypoints of f32 x, y, scale, orientation,
 //     u32 descriptor rows, u32 descriptor cols, rows*cols u8 (row-major),
 //     u32 m, u64 landmark_ids[m] (UINT64_MAX = no landmark),
-//     u32 s, u8 signature[s]
+//     u32 s, u8 signature[s];
+//     after the n key frames (format 1.1; absent in 1.0): u32 e (0, or n), then
+//     e f64 registration_error, one per key frame in order: the distance from
+//     its centre to the position the map was registered to, -1 = unknown
 //   LMKS (required, mandatory)  n, then per landmark:
 //     u64 landmark_id, f64 x, y, z (position_in_map), u8 r, g, b, f64 reprojection_error_px,
 //     u32 d, u8 descriptor[d], u32 o, then o observations of u32 frame_id, u32 keypoint_index
@@ -69,7 +72,7 @@
 namespace bimodal {
 
 inline constexpr uint16_t kMapFormatMajor = 1;
-inline constexpr uint16_t kMapFormatMinor = 0;
+inline constexpr uint16_t kMapFormatMinor = 1;      // 1.1: key frames' registration errors
 inline constexpr uint16_t kMapSectionRequired = 1;  // flags bit 0
 
 // One section as it sits in the file, before its payload is interpreted.

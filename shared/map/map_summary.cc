@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -38,6 +39,7 @@ Json KeyFrames(const Map& map) {
   size_t with_descriptors = 0;
   size_t with_geotag = 0;
   size_t with_signature = 0;
+  std::vector<double> registration_errors;
   double path_length = 0.0;
   for (size_t i = 0; i < map.key_frames.size(); ++i) {
     const KeyFrame& frame = map.key_frames[i];
@@ -45,15 +47,28 @@ Json KeyFrames(const Map& map) {
     with_descriptors += frame.descriptors.rows() > 0 ? 1 : 0;
     with_geotag += frame.geotag.has_value() ? 1 : 0;
     with_signature += frame.signature.empty() ? 0 : 1;
+    if (frame.registration_error) registration_errors.push_back(*frame.registration_error);
     if (i > 0) {
       path_length += (CameraCenterInWorld(frame.cam_from_map) -
                       CameraCenterInWorld(map.key_frames[i - 1].cam_from_map))
                          .norm();
     }
   }
-  return {{"count", map.key_frames.size()},       {"keypoints", keypoints},
-          {"with_descriptors", with_descriptors}, {"with_geotag", with_geotag},
-          {"with_signature", with_signature},     {"path_length", path_length}};
+  Json out{{"count", map.key_frames.size()},
+           {"keypoints", keypoints},
+           {"with_descriptors", with_descriptors},
+           {"with_geotag", with_geotag},
+           {"with_signature", with_signature},
+           {"path_length", path_length},
+           {"with_registration_error", registration_errors.size()}};
+  if (!registration_errors.empty()) {
+    std::sort(registration_errors.begin(), registration_errors.end());
+    const size_t n = registration_errors.size();
+    out["registration_error_median"] =
+        0.5 * (registration_errors[(n - 1) / 2] + registration_errors[n / 2]);
+    out["registration_error_max"] = registration_errors.back();
+  }
+  return out;
 }
 
 Json Cameras(const Map& map) {

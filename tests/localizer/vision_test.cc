@@ -185,6 +185,36 @@ TEST_F(VisionTest, SearchAreaWithoutKeyFramesRejects) {
       localizer.Localize(RenderShot(texture_, ShotPose()), SearchArea{{0.0, 0.0}, 10.0}).accepted);
 }
 
+// The registration error added to the pose's is the key frames' own where
+// they have one, else the map's registration_rms.
+TEST_F(VisionTest, RadiusHoldsTheRegistrationErrorOfTheKeyFramesSeeingTheShot) {
+  ASSERT_EQ(map_.key_frames.size(), 1u);
+  map_.build.parameters[kRegistrationRmsParameter] = "2";
+  const Shot shot = RenderShot(texture_, ShotPose());
+  const VisionResult global = VisionLocalizer(map_, VisionOptions()).Localize(shot);
+  ASSERT_TRUE(global.accepted) << global.reason;
+  EXPECT_DOUBLE_EQ(global.registration_variance, 4.0 / 3.0);
+  EXPECT_DOUBLE_EQ(global.places.front().registration_variance, 4.0 / 3.0);
+
+  map_.key_frames[0].registration_error = 0.6;
+  const VisionResult local = VisionLocalizer(map_, VisionOptions()).Localize(shot);
+  ASSERT_TRUE(local.accepted) << local.reason;
+  EXPECT_NEAR(local.registration_variance, 0.36 / 3.0, 1e-12);  // a mean of equal terms
+  EXPECT_NEAR(local.places.front().registration_variance, 0.36 / 3.0, 1e-12);
+  // The pose's own variance is a few mm^2 (see above); the registration's
+  // 0.12 m^2 on each axis dominates: 95% radius sqrt(5.991 * 0.12) = 0.848 m.
+  EXPECT_NEAR(local.accuracy, std::sqrt(5.991 * 0.12), 0.01);
+  EXPECT_NEAR(global.accuracy, std::sqrt(5.991 * 4.0 / 3.0), 0.01);
+  const nlohmann::json json = VisionResultJson(map_, shot, local, nullptr);
+  EXPECT_NEAR(json["vision"]["places"][0]["registration_rms"].get<double>(), 0.6, 1e-12);
+  // --map-registration-rms: the map's figure even where the key frame has its own.
+  VisionOptions map_rms;
+  map_rms.key_frame_registration_errors = false;
+  const VisionResult old_style = VisionLocalizer(map_, map_rms).Localize(shot);
+  ASSERT_TRUE(old_style.accepted) << old_style.reason;
+  EXPECT_DOUBLE_EQ(old_style.registration_variance, 4.0 / 3.0);
+}
+
 TEST_F(VisionTest, MapWithoutRecordedOptionsUsesTheDefaults) {
   EXPECT_EQ(FeatureOptionsOfMap(map_).grid_rows, 4);
   EXPECT_EQ(SignatureOptionsOfMap(map_).kind, SignatureKind::kWords);

@@ -62,6 +62,18 @@ testing::TempDir* BuildTest::temp_ = nullptr;
 SimulationOptions* BuildTest::options_ = nullptr;
 BuildResult* BuildTest::result_ = nullptr;
 
+// The RMS of the key frames' registration errors, over those that have one.
+double RegistrationRms(const Map& map) {
+  double sum = 0.0;
+  size_t count = 0;
+  for (const KeyFrame& frame : map.key_frames) {
+    if (!frame.registration_error) continue;
+    sum += *frame.registration_error * *frame.registration_error;
+    ++count;
+  }
+  return count == 0 ? 0.0 : std::sqrt(sum / static_cast<double>(count));
+}
+
 // True camera centres by frame name, in the simulator's ENU frame.
 std::map<std::string, Eigen::Vector3d> TrueCenters(const std::string& truth_folder) {
   std::map<std::string, Eigen::Vector3d> centers;
@@ -157,6 +169,16 @@ TEST_F(BuildTest, KeyFramesAndEveryFrameLandOnTheTruePoses) {
   const nlohmann::json report = nlohmann::json::parse(BuildReportJson(*result_));
   EXPECT_EQ(report["frames_posed"], 96);
   EXPECT_TRUE(report["geo_registration"]["success"].get<bool>());
+  // A geotagged key frame keeps its distance to its geotag, the others have
+  // none; registration_rms is their RMS.
+  size_t tagged = 0;
+  for (const KeyFrame& frame : result_->map.key_frames) {
+    EXPECT_EQ(frame.registration_error.has_value(), frame.geotag.has_value()) << frame.name;
+    tagged += frame.geotag ? 1 : 0;
+  }
+  EXPECT_GE(tagged, 3u);
+  EXPECT_NEAR(RegistrationRms(result_->map),
+              std::stod(result_->map.build.parameters.at(kRegistrationRmsParameter)), 1e-6);
 }
 
 TEST_F(BuildTest, CommandWritesMapAndReportAndKeepsAMapOnFailure) {
@@ -188,7 +210,16 @@ TEST_F(BuildTest, CommandWritesMapAndReportAndKeepsAMapOnFailure) {
   EXPECT_EQ(residuals["inliers"], residuals["common_images"]);
   EXPECT_EQ(residuals["common_images"], static_cast<int>(map.key_frames.size()));
   EXPECT_LT(residuals["rms_error"].get<double>(), 1.0);
-  EXPECT_TRUE(ReadMap(aligned_path).origin.has_value());
+  const Map aligned_map = ReadMap(aligned_path);
+  EXPECT_TRUE(aligned_map.origin.has_value());
+  // Each key frame keeps its distance to the reference; registration_rms is
+  // their RMS (here every one an inlier, so the fit's rms_error too).
+  for (const KeyFrame& frame : aligned_map.key_frames) {
+    EXPECT_TRUE(frame.registration_error.has_value()) << frame.name;
+  }
+  EXPECT_NEAR(RegistrationRms(aligned_map), residuals["rms_error"].get<double>(), 1e-9);
+  EXPECT_NEAR(std::stod(aligned_map.build.parameters.at(kRegistrationRmsParameter)),
+              residuals["rms_error"].get<double>(), 1e-9);
   // A reference without the map's images: exit 3, nothing written.
   const testing::CommandResult unrelated = testing::RunProjectCommand(
       "mapper", "align " + map_path + " --reference " + Path("truth/shots") + " -o " +

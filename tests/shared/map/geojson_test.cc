@@ -24,7 +24,7 @@ using Json = nlohmann::json;
 constexpr double kDegreeTolerance = 1e-9;
 
 // Key frames stored out of frame_id order (30, 10, 20, 40), 100 m apart
-// along a street; frame 10 carries a geotag.
+// along a street; frame 10 carries a geotag and a registration error.
 Map MakeGeoMap() {
   Random random = testing::TestRandom();
   Map map;
@@ -37,7 +37,10 @@ Map MakeGeoMap() {
         Eigen::AngleAxisd(random.Uniform(-3, 3), Eigen::Vector3d::UnitY()));
     const Eigen::Vector3d centre(10.0 * frame_id, random.Uniform(-5, 5), 1.6);
     key_frame.cam_from_map = Rigid3d(rotation, -(rotation * centre));
-    if (frame_id == 10) key_frame.geotag = Geotag{Geodetic{47.3770, 8.5430, 409.0}, 4.5, true};
+    if (frame_id == 10) {
+      key_frame.geotag = Geotag{Geodetic{47.3770, 8.5430, 409.0}, 4.5, true};
+      key_frame.registration_error = 2.25;
+    }
     map.key_frames.push_back(key_frame);
   }
   return map;
@@ -89,6 +92,8 @@ TEST(GeoJsonTest, TrackAndPointsInFrameIdOrder) {
     EXPECT_NEAR(properties["alt_m"].get<double>(),
                 enu.ToGeodetic(CameraCenterInWorld(sorted[i]->cam_from_map)).alt_m, 1e-6);
     EXPECT_EQ(properties.contains("geotag_lat"), sorted[i]->geotag.has_value());
+    EXPECT_EQ(properties.contains("registration_error_m"),
+              sorted[i]->registration_error.has_value());
   }
   const Json& tagged = features[1]["properties"];  // frame 10
   EXPECT_EQ(tagged["geotag_lat"], 47.3770);
@@ -96,6 +101,7 @@ TEST(GeoJsonTest, TrackAndPointsInFrameIdOrder) {
   EXPECT_EQ(tagged["geotag_alt_m"], 409.0);
   EXPECT_EQ(tagged["geotag_accuracy_m"], 4.5);
   EXPECT_EQ(tagged["geotag_interpolated"], true);
+  EXPECT_EQ(tagged["registration_error_m"], 2.25);
 }
 
 TEST(GeoJsonTest, RefusesAMapWithoutOrigin) {

@@ -1,6 +1,7 @@
 #include "shared/map/map_file.h"
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -79,6 +80,7 @@ KeyFrame MakeKeyFrame(Random& random, const SyntheticScene& scene, int i, const 
   const std::vector<uint8_t> bytes = RandomBytes(random, static_cast<size_t>(rows) * 128);
   std::copy(bytes.begin(), bytes.end(), frame.descriptors.data());
   if (i > 0) frame.signature = RandomBytes(random, 16 * i);
+  if (i % 2 == 0) frame.registration_error = random.Uniform(0.0, 5.0);  // others unknown
   return frame;
 }
 
@@ -147,6 +149,7 @@ void ExpectKeyFramesEqual(const KeyFrame& a, const KeyFrame& b) {
   EXPECT_TRUE(a.descriptors == b.descriptors);
   EXPECT_EQ(a.landmark_ids, b.landmark_ids);
   EXPECT_EQ(a.signature, b.signature);
+  EXPECT_EQ(a.registration_error, b.registration_error);
 }
 
 void ExpectLandmarksEqual(const Landmark& a, const Landmark& b) {
@@ -260,7 +263,7 @@ TEST(MapFileTest, HeaderSectionsAndTrailerFollowTheDocumentedLayout) {
   Map map;
   map.origin = Geodetic{1.0, 2.0, 3.0};
   const std::string bytes = SerializeMap(map);
-  const std::string header("BIMODMAP\x01\x00\x00\x00\x05\x00\x00\x00", 16);
+  const std::string header("BIMODMAP\x01\x00\x01\x00\x05\x00\x00\x00", 16);  // format 1.1
   EXPECT_EQ(bytes.substr(0, 16), header);
   // ORIG v1, required, 24-byte payload; 1.0 as IEEE-754 little-endian.
   EXPECT_EQ(bytes.substr(16, 16), std::string("ORIG\x01\x00\x01\x00\x18\0\0\0\0\0\0\0", 16));
@@ -268,6 +271,9 @@ TEST(MapFileTest, HeaderSectionsAndTrailerFollowTheDocumentedLayout) {
   // An empty CAMS: count 0.
   EXPECT_EQ(bytes.substr(56, 20),
             std::string("CAMS\x01\x00\x01\x00\x04\0\0\0\0\0\0\0\0\0\0\0", 20));
+  // An empty KFRM: count 0, then (format 1.1) no registration errors, 0.
+  EXPECT_EQ(bytes.substr(76, 24),
+            std::string("KFRM\x01\x00\x01\x00\x08\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0", 24));
   EXPECT_EQ(bytes.substr(bytes.size() - 8, 4), "CRC3");
   const std::vector<RawSection> sections = SerializeSections(map);
   ASSERT_EQ(sections.size(), 5u);
@@ -417,7 +423,7 @@ TEST(MapFileTest, NewerFormatMajorIsRefusedWithBothVersions) {
   const std::string bytes = AssembleMapFile(kMapFormatMajor + 1, 4, sections);
   const InputError error = ExpectInputError([&] { DeserializeMap(bytes, "m"); });
   EXPECT_THAT(error.message(), HasSubstr("format version 2.4 is newer than this program "
-                                         "supports (1.0)"));
+                                         "supports (1.1)"));
   EXPECT_THAT(
       ExpectInputError([&] { DeserializeMap(AssembleMapFile(0, 9, sections), "m"); }).message(),
       HasSubstr("0.9 is not supported"));
@@ -445,8 +451,48 @@ TEST(MapFileTest, TrailingBytesInAKnownSectionAreIgnored) {
   Random random = testing::TestRandom();
   const Map map = MakeSmallMap(random);
   std::vector<RawSection> sections = SerializeSections(map);
-  for (RawSection& section : sections) section.payload += "added by format 1.1";
-  ExpectMapsEqual(map, DeserializeMap(AssembleMapFile(1, 1, sections), "m"));
+  for (RawSection& section : sections) section.payload += "added by format 1.2";
+  ExpectMapsEqual(map, DeserializeMap(AssembleMapFile(1, 2, sections), "m"));
+}
+
+// A format 1.0 file: its key frame section ends with the last key frame.
+TEST(MapFileTest, Format10MapReadsWithoutRegistrationErrors) {
+  Random random = testing::TestRandom();
+  Map map = MakeSmallMap(random);
+  for (KeyFrame& frame : map.key_frames) frame.registration_error.reset();
+  std::vector<RawSection> sections = SerializeSections(map);
+  std::string& payload = SectionWithTag(sections, "KFRM").payload;
+  ASSERT_EQ(payload.substr(payload.size() - 4), std::string(4, '\0'));  // no errors: count 0
+  payload.resize(payload.size() - 4);
+  ExpectMapsEqual(map, DeserializeMap(AssembleMapFile(1, 0, sections), "m"));
+}
+
+TEST(MapFileTest, RegistrationErrorsAreAllOrNoneAndDistances) {
+  Random random = testing::TestRandom();
+  const Map map = MakeSmallMap(random);  // two key frames, the first with an error
+  ASSERT_EQ(map.key_frames.size(), 2u);
+  ASSERT_TRUE(map.key_frames[0].registration_error.has_value());
+  ASSERT_FALSE(map.key_frames[1].registration_error.has_value());
+  std::vector<RawSection> sections = SerializeSections(map);
+  const std::string& payload = SectionWithTag(sections, "KFRM").payload;
+  // The tail: u32 2, f64 error, f64 -1.
+  const size_t count_at = payload.size() - 4 - 2 * 8;
+
+  std::vector<RawSection> one = sections;
+  std::string& cut = SectionWithTag(one, "KFRM").payload;
+  cut.resize(cut.size() - 8);
+  PutU32(cut, count_at, 1);
+  InputError error = ExpectInputError([&] { DeserializeMap(Assemble(one), "m"); });
+  EXPECT_THAT(error.field(), HasSubstr("registration_errors"));
+  EXPECT_THAT(error.message(), HasSubstr("1 registration errors for 2 key frames"));
+
+  std::vector<RawSection> negative = sections;
+  std::string& bytes = SectionWithTag(negative, "KFRM").payload;
+  const double minus_two = -2.0;
+  std::memcpy(&bytes[count_at + 4], &minus_two, 8);  // little-endian IEEE-754 (x86, ARM)
+  error = ExpectInputError([&] { DeserializeMap(Assemble(negative), "m"); });
+  EXPECT_THAT(error.field(), HasSubstr("registration_errors[0].registration_error"));
+  EXPECT_THAT(error.message(), HasSubstr("not a distance"));
 }
 
 TEST(MapFileTest, DuplicateKnownSectionIsRefused) {

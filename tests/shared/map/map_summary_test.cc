@@ -13,7 +13,10 @@ TEST(MapSummaryTest, CountsAndExtentMatchTheMap) {
   SyntheticSceneOptions options;
   options.num_cameras = 4;
   options.num_points = 50;
-  const Map map = SampleMap(MakeSyntheticScene(options), Geodetic{10.0, 20.0, 0.0});
+  Map map = SampleMap(MakeSyntheticScene(options), Geodetic{10.0, 20.0, 0.0});
+  map.key_frames[0].registration_error = 0.5;
+  map.key_frames[1].registration_error = 2.0;
+  map.key_frames[3].registration_error = 1.0;
   const auto summary = nlohmann::json::parse(MapSummaryJson(map));
   EXPECT_EQ(summary["origin"]["lat"], 10.0);
   EXPECT_EQ(summary["key_frames"]["count"], 4);
@@ -29,6 +32,9 @@ TEST(MapSummaryTest, CountsAndExtentMatchTheMap) {
   // Cameras 1 m apart along the street, with centimetre jitter.
   EXPECT_NEAR(summary["key_frames"]["path_length"].get<double>(), 3.0, 0.3);
   EXPECT_EQ(summary["cameras"][0]["width"], 640);
+  EXPECT_EQ(summary["key_frames"]["with_registration_error"], 3);
+  EXPECT_EQ(summary["key_frames"]["registration_error_median"], 1.0);
+  EXPECT_EQ(summary["key_frames"]["registration_error_max"], 2.0);
 }
 
 TEST(MapSummaryTest, MapWithoutOriginSaysSo) {
