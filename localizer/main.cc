@@ -80,9 +80,9 @@ void AddVisionCommand(CLI::App& app, VisionCommand& c) {
                    "RANSAC inlier threshold, pixels at the detection size")
       ->capture_default_str();
   vision->add_flag("!--map-registration-rms", c.options.key_frame_registration_errors,
-                   "Add the map's registration_rms to every pose's covariance, not the "
-                   "registration errors of the key frames that see it (as for a map of format "
-                   "1.0; for comparison)");
+                   "Add the map's one registration_rms to every pose's covariance, not the "
+                   "registration errors of the key frames that see it (for comparison; a map "
+                   "of format 1.0 has only the one)");
   vision->add_option("--seed", c.options.seed, "RANSAC seed")->capture_default_str();
   vision->add_option("--debug-image", c.debug_image,
                      "PNG of the shot beside the best key frame with the inlier matches (one "

@@ -221,8 +221,8 @@ VisualPlace VisionLocalizer::PosePlace(const Camera& camera, const std::vector<K
 double VisionLocalizer::RegistrationVariance(const std::vector<size_t>& landmarks) const {
   double sum = 0.0;
   size_t count = 0;
+  if (!options_.key_frame_registration_errors) return registration_rms_ * registration_rms_ / 3.0;
   for (const size_t l : landmarks) {
-    if (!options_.key_frame_registration_errors) break;
     for (const size_t k : frames_of_landmark_[l]) {
       if (const std::optional<double>& error = map_.key_frames[k].registration_error) {
         sum += *error * *error;

@@ -75,8 +75,9 @@ struct VisionOptions {
   double area_margin = 0.25;
   // The registration error added to a pose's covariance: the key frames'
   // own where they have one (maps of format 1.1), else the map's
-  // registration_rms; false takes the map's registration_rms everywhere, as
-  // before format 1.1 (for comparison).
+  // registration_rms; false takes the map's one registration_rms everywhere
+  // (for comparison; after `mapper align` it is the RMS over every common
+  // key frame, no longer over the inliers alone as before format 1.1).
   bool key_frame_registration_errors = true;
   uint64_t seed = 1;
 

@@ -104,8 +104,8 @@ AlignResult AlignMap(const Map& reference, const std::string& reference_name,
   // fit's own rms_error leaves out the outliers).
   double sum = 0.0;
   for (const double residual : result.residuals) sum += residual * residual;
-  map->build.parameters[kRegistrationRmsParameter] =
-      FormatShortest(std::sqrt(sum / static_cast<double>(result.residuals.size())));
+  result.registration_rms = std::sqrt(sum / static_cast<double>(result.residuals.size()));
+  map->build.parameters[kRegistrationRmsParameter] = FormatShortest(result.registration_rms);
   return result;
 }
 

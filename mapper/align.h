@@ -4,7 +4,10 @@
 // centres of the reference's images of the same name is applied to every
 // key-frame pose and landmark. The aligned map is in the reference's frame:
 // geo-registered about `origin` when the reference is ENU metres about it,
-// else without an origin (the map's own one no longer applies).
+// else without an origin (the map's own one no longer applies). Each key
+// frame's distance to its reference image becomes its registration_error
+// (none for a key frame without one), and their RMS the map's
+// registration_rms.
 #pragma once
 
 #include <optional>
@@ -29,7 +32,10 @@ struct AlignResult {
   Sim3d reference_from_map;
   int common_images = 0;
   int inliers = 0;
-  double rms_error = 0.0;                   // over the inliers, reference units
+  double rms_error = 0.0;  // over the inliers, reference units
+  // Over every common image, inliers or not: the map's registration_rms
+  // (each key frame's own residual is its KeyFrame::registration_error).
+  double registration_rms = 0.0;
   std::vector<std::string> names;           // common images, in map order
   std::vector<double> residuals;            // per common image, after alignment
   std::vector<double> rotation_errors_deg;  // per common image, after alignment

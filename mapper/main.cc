@@ -139,6 +139,7 @@ int RunAlign(const std::string& map_path, const std::string& reference, const st
   out["common_images"] = result.common_images;
   out["inliers"] = result.inliers;
   out["rms_error"] = result.rms_error;
+  out["registration_rms"] = result.registration_rms;
   out["scale"] = result.reference_from_map.scale;
   nlohmann::json residuals = nlohmann::json::object();
   nlohmann::json rotations = nlohmann::json::object();

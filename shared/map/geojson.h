@@ -11,7 +11,8 @@
 // - one Point per key frame, in frame_id order, at its camera centre, with
 //   properties kind ("key_frame"), frame_id, name, alt_m (ellipsoidal height of
 //   the centre), and when the frame has a geotag geotag_lat, geotag_lon,
-//   geotag_alt_m, geotag_accuracy_m (0 = unknown) and geotag_interpolated.
+//   geotag_alt_m, geotag_accuracy_m (0 = unknown) and geotag_interpolated, and
+//   registration_error_m when the frame has one (KeyFrame::registration_error).
 //   Flat properties show directly in web maps' popups and QGIS's table.
 #pragma once
 

@@ -16,6 +16,7 @@ namespace bimodal {
 namespace {
 
 constexpr std::string_view kMagic = "BIMODMAP";
+constexpr double kUnknownRegistrationError = -1.0;  // a key frame's, in the file
 constexpr std::string_view kTrailerTag = "CRC3";
 constexpr size_t kHeaderSize = 16;
 constexpr size_t kSectionHeaderSize = 16;
@@ -23,7 +24,6 @@ constexpr size_t kTrailerSize = 8;
 
 // Smallest encodings of one record, for refusing counts that cannot fit.
 constexpr size_t kMinCameraBytes = 4 + 4 + 4 + 4 * 8 + 1 + 4;
-constexpr double kUnknownRegistrationError = -1.0;  // in the file
 constexpr size_t kMinKeyFrameBytes = 4 + 4 + 4 + 7 * 8 + 1 + 4 + 4 + 4 + 4 + 4;
 constexpr size_t kKeypointBytes = 4 * 4;
 constexpr size_t kMinLandmarkBytes = 8 + 3 * 8 + 3 + 8 + 4 + 4;

@@ -35,9 +35,10 @@
 //     u32 descriptor rows, u32 descriptor cols, rows*cols u8 (row-major),
 //     u32 m, u64 landmark_ids[m] (UINT64_MAX = no landmark),
 //     u32 s, u8 signature[s];
-//     after the n key frames (format 1.1; absent in 1.0): u32 e (0, or n), then
-//     e f64 registration_error, one per key frame in order: the distance from
-//     its centre to the position the map was registered to, -1 = unknown
+//     after the n key frames (in every file from format 1.1 on; absent in 1.0,
+//     which is read as no errors): u32 e (0, or n), then e f64
+//     registration_error, one per key frame in order: the distance from its
+//     centre to the position the map was registered to, -1 = unknown
 //   LMKS (required, mandatory)  n, then per landmark:
 //     u64 landmark_id, f64 x, y, z (position_in_map), u8 r, g, b, f64 reprojection_error_px,
 //     u32 d, u8 descriptor[d], u32 o, then o observations of u32 frame_id, u32 keypoint_index

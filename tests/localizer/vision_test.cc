@@ -3,8 +3,10 @@
 // features back-projected onto the plane), and shots rendered from other
 // poses by the plane's homography. Real SIFT, real index, real P3P RANSAC;
 // the truth is exact, so the tolerances come from pixel noise alone.
+#include <array>
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -213,6 +215,54 @@ TEST_F(VisionTest, RadiusHoldsTheRegistrationErrorOfTheKeyFramesSeeingTheShot) {
   const VisionResult old_style = VisionLocalizer(map_, map_rms).Localize(shot);
   ASSERT_TRUE(old_style.accepted) << old_style.reason;
   EXPECT_DOUBLE_EQ(old_style.registration_variance, 4.0 / 3.0);
+}
+
+// Three copies of the key frame (ids 10, 20, 30, not their indices): 10 with
+// error 0.3 m sees every landmark, 20 with 0.9 m every other one, 30 with
+// none sees them all. The variance is the mean over the inliers'
+// observations by frames with an error, a third of it on each axis.
+TEST_F(VisionTest, RegistrationVarianceWeighsTheKeyFramesByTheirObservations) {
+  Map map = map_;
+  map.build.parameters[kRegistrationRmsParameter] = "2";
+  const KeyFrame original = map.key_frames.front();
+  map.key_frames.clear();
+  const std::array<std::pair<uint32_t, std::optional<double>>, 3> frames = {
+      {{10, 0.3}, {20, 0.9}, {30, std::nullopt}}};
+  for (const auto& [id, error] : frames) {
+    KeyFrame frame = original;
+    frame.frame_id = id;
+    frame.name = "key-" + std::to_string(id) + ".png";
+    frame.registration_error = error;
+    map.key_frames.push_back(frame);
+  }
+  for (Landmark& landmark : map.landmarks) {
+    const uint32_t keypoint = landmark.observations.front().keypoint_index;
+    landmark.observations = {{10, keypoint}, {30, keypoint}};
+    if (landmark.landmark_id % 2 == 0) landmark.observations.push_back({20, keypoint});
+  }
+  for (size_t i = 0; i < map.key_frames[1].landmark_ids.size(); ++i) {
+    if (map.key_frames[1].landmark_ids[i] % 2 != 0) map.key_frames[1].landmark_ids[i] = kNoLandmark;
+  }
+  map.Check("three key frames");
+  const VisionResult result =
+      VisionLocalizer(map, VisionOptions()).Localize(RenderShot(texture_, ShotPose()));
+  ASSERT_TRUE(result.accepted) << result.reason;
+  const VisualPlace& place = result.places.front();
+  double sum = 0.0;
+  int count = 0;
+  for (const size_t l : place.inlier_landmarks) {
+    sum += 0.3 * 0.3;
+    ++count;
+    if (map.landmarks[l].landmark_id % 2 == 0) {
+      sum += 0.9 * 0.9;
+      ++count;
+    }
+  }
+  ASSERT_GT(count, 100);
+  EXPECT_NEAR(place.registration_variance, sum / count / 3.0, 1e-12);
+  // Neither 0.3 m alone nor the mean over the two frames (0.45 m^2).
+  EXPECT_GT(place.registration_variance, 0.09 / 3.0 + 0.01);
+  EXPECT_LT(place.registration_variance, 0.45 / 3.0 - 0.01);
 }
 
 TEST_F(VisionTest, MapWithoutRecordedOptionsUsesTheDefaults) {

@@ -20,6 +20,7 @@ bimodal_test(bundle_adjustment_test LABEL unit SOURCES bundle_adjustment_test.cc
   DEPS bimodal::mapper_lib bimodal::synthetic)
 bimodal_test(incremental_sfm_test LABEL unit SOURCES incremental_sfm_test.cc
   DEPS bimodal::mapper_lib bimodal::synthetic)
+bimodal_test(align_test LABEL unit SOURCES align_test.cc DEPS bimodal::mapper_lib)
 bimodal_test(build_test LABEL unit SOURCES build_test.cc
   DEPS bimodal::mapper_lib bimodal::simulator nlohmann_json::nlohmann_json)
 add_dependencies(build_test mapper)

@@ -1,7 +1,6 @@
 #include "shared/map/map_file.h"
 
 #include <algorithm>
-#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -9,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "shared/map/binary_io.h"
 #include "shared/util/error.h"
 #include "shared/util/file.h"
 #include "tests/helpers/expect_camera.h"
@@ -488,8 +488,9 @@ TEST(MapFileTest, RegistrationErrorsAreAllOrNoneAndDistances) {
 
   std::vector<RawSection> negative = sections;
   std::string& bytes = SectionWithTag(negative, "KFRM").payload;
-  const double minus_two = -2.0;
-  std::memcpy(&bytes[count_at + 4], &minus_two, 8);  // little-endian IEEE-754 (x86, ARM)
+  ByteWriter minus_two;
+  minus_two.F64(-2.0);
+  bytes.replace(count_at + 4, 8, minus_two.Release());
   error = ExpectInputError([&] { DeserializeMap(Assemble(negative), "m"); });
   EXPECT_THAT(error.field(), HasSubstr("registration_errors[0].registration_error"));
   EXPECT_THAT(error.message(), HasSubstr("not a distance"));
