@@ -29,8 +29,8 @@ TEST(AlignTest, EveryCommonKeyFrameKeepsItsDistanceToTheReference) {
   // Six reference frames around a square; the map is the same frames at half
   // the scale and shifted, with frame 5 placed 3 m (reference units) off,
   // frame 6 absent from the reference.
-  const Eigen::Vector3d centres[] = {
-      {0, 0, 1.5}, {10, 0, 1.5}, {20, 0, 1.5}, {20, 10, 1.5}, {20, 20, 1.5}, {10, 20, 1.5}};
+  const Eigen::Vector3d centres[] = {{0, 0, 1.5},   {10, 0, 1.5},  {20, 0, 1.5},
+                                     {20, 10, 1.5}, {20, 20, 1.5}, {10, 20, 1.5}};
   Map reference, map;
   for (uint32_t i = 0; i < 6; ++i) {
     reference.key_frames.push_back(FrameAt(i, centres[i]));
