@@ -8,4 +8,8 @@ bimodal_library(localizer_lib
   DEPS bimodal::map bimodal::tables bimodal::radio bimodal::features bimodal::estimators bimodal::camera
     opencv_core opencv_flann nlohmann_json::nlohmann_json
   PRIVATE_DEPS opencv_imgcodecs opencv_imgproc Ceres::ceres)
-bimodal_executable(localizer SOURCES main.cc command_options.cc locate_command.cc DEPS bimodal::localizer_lib CLI11::CLI11)
+# The options and inputs the localizer's commands (and tools/crossval) share.
+bimodal_library(localizer_cli
+  SOURCES command_options.cc
+  DEPS bimodal::localizer_lib CLI11::CLI11)
+bimodal_executable(localizer SOURCES main.cc locate_command.cc DEPS bimodal::localizer_cli)

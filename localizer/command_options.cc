@@ -14,6 +14,15 @@ void AddDuplicateCellsOption(CLI::App& command, std::string& value) {
       ->capture_default_str();
 }
 
+void AddOccupancyOption(CLI::App& command, double& flat_share) {
+  command
+      .add_option("--occupancy-flat-share", flat_share,
+                  "Fingerprint methods: the flat share (0 to 1] of the prior on where phones "
+                  "are, the rest being where the fingerprint's training reports were taken "
+                  "(1: a flat prior)")
+      ->capture_default_str();
+}
+
 DuplicateCells ParseDuplicateCells(const std::string& value) {
   return value == "reject"      ? DuplicateCells::kReject
          : value == "strongest" ? DuplicateCells::kKeepStrongest

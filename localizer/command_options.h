@@ -17,6 +17,9 @@ namespace bimodal {
 void AddDuplicateCellsOption(CLI::App& command, std::string& value);
 DuplicateCells ParseDuplicateCells(const std::string& value);
 
+// --occupancy-flat-share (radio, fingerprint, locate; crossval).
+void AddOccupancyOption(CLI::App& command, double& flat_share);
+
 // The shot of `record`; with a `shots_path`, errors about the image also name
 // the CSV's line and field.
 Shot LoadShotOfRecord(const ShotRecord& record, const std::string& shots_path,

@@ -314,6 +314,7 @@ FingerprintModel FingerprintModel::Train(const RadioSetup& setup, const Training
     std::sort(neighbour.cells.begin(), neighbour.cells.end());
     m.neighbours_.push_back(std::move(neighbour));
   }
+  m.SumOccupancy();
   m.meta_.training_reports = static_cast<int>(training.reports.size());
   std::vector<std::string> tracks;
   for (const TrainingReport& report : training.reports) tracks.push_back(report.track_id);
@@ -342,9 +343,35 @@ void FingerprintModel::Bind(const RadioSetup& setup) {
   }
 }
 
+void FingerprintModel::SumOccupancy() {
+  weight_total_ = 0.0;
+  for (const float w : weight_) weight_total_ += std::min(w, 1.0f);
+}
+
 const RadioSetup& FingerprintModel::setup() const {
   if (setup_ == nullptr) throw std::logic_error("fingerprint: not bound to a radio setup");
   return *setup_;
+}
+
+double FingerprintModel::LogOccupancy(const Eigen::Vector2d& position_in_enu,
+                                      double floor_share) const {
+  const double step = options_.step_m;
+  const double flat = floor_share / Extent().Area();
+  const Eigen::Vector2d f = (position_in_enu - grid_origin_) / step;
+  const double fx = std::floor(f.x());
+  const double fy = std::floor(f.y());
+  if (!(weight_total_ > 0.0 && fx >= 0.0 && fy >= 0.0 && fx < nx_ - 1 && fy < ny_ - 1)) {
+    return std::log(flat);
+  }
+  const size_t node = static_cast<size_t>(fy) * static_cast<size_t>(nx_) + static_cast<size_t>(fx);
+  const size_t row = static_cast<size_t>(nx_);
+  const double tx = f.x() - fx;
+  const double ty = f.y() - fy;
+  auto support = [this](size_t i) { return std::min(weight_[i], 1.0f); };
+  const double weight = (1.0 - ty) * ((1.0 - tx) * support(node) + tx * support(node + 1)) +
+                        ty * ((1.0 - tx) * support(node + row) + tx * support(node + row + 1));
+  // The bilinear field integrates to the nodes' sum times a cell's area.
+  return std::log((1.0 - floor_share) * weight / (weight_total_ * step * step) + flat);
 }
 
 EnuBox FingerprintModel::Extent() const {
@@ -697,6 +724,7 @@ FingerprintModel FingerprintModel::Deserialize(std::string_view bytes,
   }
   in.ClearRecord();
   if (in.remaining() != 0) in.Fail("neighbours", "unexpected bytes after the last record");
+  m.SumOccupancy();
   return m;
 }
 

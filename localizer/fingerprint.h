@@ -129,6 +129,17 @@ class FingerprintModel {
   std::optional<double> saturation_dbm() const { return saturation_dbm_; }
   double floor_dbm() const { return floor_dbm_; }
 
+  // The occupancy prior: where phones are, learnt from where the training
+  // reports were taken (drive tests and MDT follow the roads and paths). Its
+  // density (1/m^2) is the nodes' kernel weight of the training positions
+  // capped at 1 (a way driven once counts as much as one driven a hundred
+  // times: the traffic's density would pull phones onto the busiest roads;
+  // on Jiading it raised the fingerprint's median from 103 to 156 m),
+  // bilinear between nodes and normalised over the grid, mixed with a flat
+  // share `floor_share` over the grid (a phone off the surveyed ways);
+  // outside the grid, the flat share alone. Its log.
+  double LogOccupancy(const Eigen::Vector2d& position_in_enu, double floor_share) const;
+
   // A heard cell's terms at one position: its power, the field's mean and
   // spread there, and its listing log-probability (log p - w log (1 - p)).
   struct HeardTerm {
@@ -175,6 +186,7 @@ class FingerprintModel {
   double OffGridLogLikelihood(const std::vector<HeardCell>& heard,
                               const Eigen::Vector2d& position_in_enu) const;
   Eigen::Vector2d NodePosition(int64_t node) const;
+  void SumOccupancy();  // weight_total_ from weight_ (after Train and Deserialize)
 
   FingerprintOptions options_;
   Meta meta_;
@@ -194,6 +206,7 @@ class FingerprintModel {
   std::vector<uint32_t> offsets_;   // entries of node i: [offsets_[i], offsets_[i + 1])
   std::vector<Entry> entries_;      // by node, then by cell
   std::vector<Neighbour> neighbours_;
+  double weight_total_ = 0.0;  // of the capped weights (not in the file: SumOccupancy)
 
   // Bound state (not in the file).
   const RadioSetup* setup_ = nullptr;

@@ -24,9 +24,14 @@ class FingerprintMlEstimator final : public RadioEstimator {
                              const RadioContext& context) const override {
     FingerprintModel::ReportLikelihood likelihood(*model_, observation);
     const EnuBox box = FingerprintSearchBox(*model_, observation, context, options_);
+    const double flat_share = options_.occupancy_flat_share;
+    const FingerprintModel& model = *model_;
     const GridPosterior posterior = ComputeGridPosterior(
-        [&likelihood](const Eigen::Vector2d& x) { return likelihood.LogLikelihood(x); }, box,
-        options_);
+        [&](const Eigen::Vector2d& x) {
+          const double log_prior = flat_share < 1.0 ? model.LogOccupancy(x, flat_share) : 0.0;
+          return likelihood.LogLikelihood(x) + log_prior;
+        },
+        box, options_);
     // The posterior mean about its mode: the mode's basin, smoothed.
     const double reach_m = model_->options().estimate_radius_m;
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();

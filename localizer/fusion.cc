@@ -18,11 +18,6 @@ namespace {
 constexpr double kNegativeInfinity = -std::numeric_limits<double>::infinity();
 constexpr double kLog2Pi = 1.8378770664093453;
 
-double BoxArea(const EnuBox& box) {
-  const Eigen::Vector2d size = box.Size();
-  return std::max(size.x(), 1.0) * std::max(size.y(), 1.0);
-}
-
 // A 2D Gaussian with its Cholesky factor, for drawing and densities.
 class Gaussian2d {
  public:
@@ -52,7 +47,7 @@ class FreshProposal {
  public:
   FreshProposal(const RadioEvidence* radio, const VisionEvidence* vision, const EnuBox& domain,
                 const FusionOptions& options)
-      : domain_(domain), log_area_(std::log(BoxArea(domain))) {
+      : domain_(domain), log_area_(std::log(domain.Area())) {
     const double inflation = options.proposal_inflation * options.proposal_inflation;
     double vision_total = 0.0;
     if (vision) {
@@ -127,7 +122,8 @@ class EvidenceModel {
         vision_(vision),
         domain_(domain),
         options_(options),
-        proposal_(radio, vision, domain, options) {
+        proposal_(radio, vision, domain, options),
+        log_flat_(-std::log(domain.Area())) {
     if (!vision_) return;
     double right = 0.0;
     for (const VisualCandidate& c : vision_->candidates) {
@@ -140,11 +136,13 @@ class EvidenceModel {
     // domain. Then a fix's mode odds are the prior's times the ratio of the
     // radio posterior to the flat prior at the fix, and radio that knows
     // nothing leaves them at the prior.
-    log_clutter_ = -std::log(BoxArea(domain));
+    log_clutter_ = log_flat_;
   }
 
-  double RadioLogLikelihood(const Eigen::Vector2d& x) const {
-    return radio_ ? radio_->log_likelihood(x) : 0.0;
+  // Caches the radio terms at the particle's position.
+  void EvaluateRadio(FusionParticle& p) const {
+    p.radio_log_likelihood = radio_ ? radio_->log_likelihood(p.position) : 0.0;
+    p.radio_log_prior = radio_ && radio_->log_prior ? radio_->log_prior(p.position) : 0.0;
   }
   double VisualLogLikelihood(const Eigen::Vector2d& x, int mode) const {
     if (mode <= 0) return 0.0;
@@ -157,8 +155,15 @@ class EvidenceModel {
 
   double LogLikelihood(const FusionParticle& p) const {
     const double bridge = p.relocated ? proposal_.LogWeight(p.position) : 0.0;
-    return radio_power_ * p.radio_log_likelihood + VisualLogLikelihood(p.position, p.visual) +
-           bridge;
+    // The occupancy prior counts once for the current position: it replaces
+    // the flat prior of a relocated particle, and a moved particle trades
+    // its parent's for its own.
+    double prior = 0.0;
+    if (radio_ && radio_->log_prior) {
+      prior = p.radio_log_prior - (p.relocated ? log_flat_ : p.parent_radio_log_prior);
+    }
+    return radio_power_ * p.radio_log_likelihood + prior +
+           VisualLogLikelihood(p.position, p.visual) + bridge;
   }
   double LogPrior(const FusionParticle& p) const {
     const double log_prior = LogModePrior(p.visual);
@@ -202,7 +207,7 @@ class EvidenceModel {
       q.position =
           p.parent_position + p.parent_velocity * p.dt + 0.5 * q.acceleration * p.dt * p.dt;
     }
-    q.radio_log_likelihood = RadioLogLikelihood(q.position);
+    EvaluateRadio(q);
     return q;
   }
 
@@ -235,6 +240,7 @@ class EvidenceModel {
   std::vector<Gaussian2d> visual_;
   std::vector<double> log_mode_prior_;
   double log_wrong_prior_ = 0.0;
+  double log_flat_;  // the flat prior's log density over the domain
   double log_clutter_ = 0.0;
   std::map<std::pair<bool, int>, Eigen::Matrix2d> scales_;
 };
@@ -329,7 +335,7 @@ void FusionFilter::DrawFresh(const EvidenceModel& model, size_t count) {
                                  random_.Normal(0.0, options_.initial_speed_sigma_mps));
     p.relocated = true;
     p.visual = model.DrawMode(random_);
-    p.radio_log_likelihood = model.RadioLogLikelihood(p.position);
+    model.EvaluateRadio(p);
   }
 }
 
@@ -361,6 +367,7 @@ void FusionFilter::Predict(double dt, const EvidenceModel& model, bool can_reloc
       const FusionParticle& parent = parents[order[particles_.size() % order.size()]];
       p.parent_position = parent.position;
       p.parent_velocity = parent.velocity;
+      p.parent_radio_log_prior = parent.radio_log_prior;
       p.dt = dt;
       p.relocated = false;
       // The truncated Gaussian acceleration: redraw while the speed exceeds
@@ -380,7 +387,7 @@ void FusionFilter::Predict(double dt, const EvidenceModel& model, bool can_reloc
       p.position = parent.position + parent.velocity * dt + 0.5 * p.acceleration * dt * dt;
     }
     p.visual = model.DrawMode(random_);
-    p.radio_log_likelihood = model.RadioLogLikelihood(p.position);
+    model.EvaluateRadio(p);
     particles_.push_back(p);
     log_weights_.push_back(0.0);  // each particle drawn from its own start (EvidenceModel)
     ++bins[{static_cast<int64_t>(std::floor(p.position.x() / options_.kld_bin_m)),

@@ -96,6 +96,12 @@ struct FusionOptions {
   // coverage 0.62, 0.74, 0.82 (single-report fingerprint: 96.6, 648, 0.93):
   // 0.5 has the shortest tail and a radius that holds more often than 1.
   double track_radio_power = 0.5;
+  // Whether tracking weighs the radio evidence's occupancy prior (single
+  // shots always do). Jiading, crossval --track --test-every 8, flat share
+  // 0.1 (RadioEstimatorOptions::occupancy_flat_share): track median 125.6 m
+  // and p95 582 m with it, 133.4 and 573 m without; 114.5 and 508 m with a
+  // flat prior, whose calibrated temperature suits the tracker better.
+  bool track_occupancy = false;
   uint64_t seed = 1;
 
   void Check() const;  // ConfigError naming the field
@@ -120,6 +126,11 @@ struct RadioEvidence {
   EnuBox area;   // where the phone can be by radio alone
   // log p(report | position) up to a constant; empty when no cell is known.
   std::function<double(const Eigen::Vector2d&)> log_likelihood;
+  // log of the occupancy prior where phones are (empty: flat). It counts
+  // once for the current position (a moved particle trades its parent's
+  // value for its own), so it is not raised to the tracking power and does
+  // not pile up over a track; it is the prior of a fresh draw.
+  std::function<double(const Eigen::Vector2d&)> log_prior;
 };
 
 struct FusionEstimate {
@@ -162,6 +173,8 @@ struct FusionParticle {
   bool relocated = true;
   int visual = -1;
   double radio_log_likelihood = 0.0;  // at `position`, cached
+  double radio_log_prior = 0.0;       // the occupancy prior's, cached
+  double parent_radio_log_prior = 0.0;
 };
 
 // One report's evidence as the filter weighs it (fusion.cc): the

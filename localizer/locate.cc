@@ -74,6 +74,12 @@ RadioEvidence Locator::RadioOf(const Report& report) const {
     evidence.log_likelihood = [likelihood](const Eigen::Vector2d& x) {
       return likelihood->LogLikelihood(x);
     };
+    const double flat_share = options_.radio.occupancy_flat_share;
+    if (flat_share < 1.0 && (!options_.tracking || options_.fusion.track_occupancy)) {
+      evidence.log_prior = [model = fingerprint_, flat_share](const Eigen::Vector2d& x) {
+        return model->LogOccupancy(x, flat_share);
+      };
+    }
   } else {
     evidence.area = SearchBox(evidence.observation, setup_->context(), options_.radio.search_sigmas,
                               options_.radio.max_range_m);

@@ -84,6 +84,9 @@ void AddLocateCommand(CLI::App& app, LocateCommand& c) {
       ->add_option("--track-radio-power", f.track_radio_power,
                    "Power on each report's radio likelihood when tracking (shared shadowing)")
       ->capture_default_str();
+  AddOccupancyOption(*locate, c.options.radio.occupancy_flat_share);
+  locate->add_flag("--track-occupancy", f.track_occupancy,
+                   "Tracking: weigh the occupancy prior too (single shots always do)");
   locate
       ->add_option("--coverage", f.coverage,
                    "Share of results whose error the accuracy radius should bound")

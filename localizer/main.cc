@@ -199,6 +199,7 @@ void AddRadioCommand(CLI::App& app, RadioCommand& c) {
       ->add_option("--max-range", c.options.max_range_m,
                    "Farthest a phone can be from a cell it hears (m): bounds the search area")
       ->capture_default_str();
+  AddOccupancyOption(*radio, c.options.occupancy_flat_share);
   AddDuplicateCellsOption(*radio, c.duplicate_cells);
   radio->add_option("-o,--output", c.output, "Result file (written atomically); default stdout");
 }
@@ -421,6 +422,7 @@ void AddFingerprintCommand(CLI::App& app, FingerprintCommand& c) {
       ->add_option("--coverage", c.options.estimator.coverage,
                    "Share of reports whose error the radii should bound")
       ->capture_default_str();
+  AddOccupancyOption(*command, c.options.estimator.occupancy_flat_share);
   command->add_option("-o,--output", c.output, "Fingerprint file (written atomically)")->required();
 }
 

@@ -264,6 +264,8 @@ void RadioEstimatorOptions::Check() const {
               "radio start_grid_nodes must be in [2, 1001]");
   CheckOption(std::isfinite(min_cell_spread_m) && min_cell_spread_m >= 0.0,
               "radio min_cell_spread_m must be >= 0");
+  CheckOption(occupancy_flat_share > 0.0 && occupancy_flat_share <= 1.0,
+              "radio occupancy_flat_share (--occupancy-flat-share) must be in (0, 1]");
 }
 
 std::unique_ptr<RadioEstimator> MakeRadioEstimator(RadioMethod method,

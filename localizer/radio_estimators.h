@@ -89,6 +89,17 @@ struct RadioEstimatorOptions {
   // Cells whose masts spread less than this across their narrowest direction
   // (1-sigma) are a line or a spot: the fix is coarse.
   double min_cell_spread_m = 10.0;
+  // fingerprint (and the fusion filter on a fingerprint): the flat share of
+  // the occupancy prior (FingerprintModel::LogOccupancy); 1 is a flat prior.
+  // Jiading, crossval --track --test-every 8, the fingerprint trained and
+  // its temperature calibrated with the share: 0.1 gives the fingerprint
+  // method a median of 100.2 m, p95 623 m and coverage 0.958, against
+  // 102.9 m, 664 m and 0.927 with a flat prior. But the temperature it is
+  // calibrated with flattens the likelihood the tracker weighs: track median
+  // 133.4 m against 114.5 m (125.6 m with FusionOptions::track_occupancy;
+  // 114.3 and 112.7 m with track_radio_power 1, p95 582 and 566 m against
+  // 508 m). So 1 until tracking gains from it.
+  double occupancy_flat_share = 1.0;
 
   // Throws ConfigError naming the field.
   void Check() const;

@@ -9,6 +9,7 @@
 // rho of eq. 6). Positions are ENU metres on flat ground (shared/radio/cell.h).
 #pragma once
 
+#include <algorithm>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -124,6 +125,10 @@ struct EnuBox {
   Eigen::Vector2d max = Eigen::Vector2d::Zero();
   Eigen::Vector2d Size() const { return max - min; }
   Eigen::Vector2d Center() const { return 0.5 * (min + max); }
+  // m^2, each side at least 1 m (a flat density over a degenerate box).
+  double Area() const {
+    return std::max(max.x() - min.x(), 1.0) * std::max(max.y() - min.y(), 1.0);
+  }
 };
 
 // Where the phone can be: the intersection of the boxes around each heard

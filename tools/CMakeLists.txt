@@ -33,7 +33,7 @@ bimodal_library(eval_radio
   SOURCES eval/radio_crossval.cc
   DEPS bimodal::localizer_lib nlohmann_json::nlohmann_json)
 bimodal_executable(crossval SOURCES crossval.cc
-  DEPS bimodal::eval_radio bimodal::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS bimodal::eval_radio bimodal::eval bimodal::localizer_cli CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The Cramer-Rao bound of radio positioning at the true positions (issue 11).
 bimodal_executable(crb SOURCES crb.cc
   DEPS bimodal::localizer_lib bimodal::eval CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "localizer/command_options.h"
 #include "localizer/inputs.h"
 #include "shared/util/cli.h"
 #include "shared/util/command.h"
@@ -74,6 +75,7 @@ int Main(int argc, char** argv) {
   app.add_option("--grid-nodes", options.fingerprint.estimator.grid_nodes,
                  "Nodes per side of each grid pass of ml and fingerprint")
       ->capture_default_str();
+  AddOccupancyOption(app, options.fingerprint.estimator.occupancy_flat_share);
   std::vector<std::string> methods;
   app.add_option("--methods", methods,
                  "Estimators (default: fingerprint, ml, wnls, circles, knn, strongest, centroid)")
@@ -92,6 +94,8 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-speed", fusion.max_speed_mps, "Tracking: fastest speed (m/s)")
       ->capture_default_str();
+  app.add_flag("--track-occupancy", fusion.track_occupancy,
+               "Tracking: weigh the occupancy prior too");
   app.add_option("--track-method", track_method,
                  "Tracking: the radio fix fresh particles are drawn about (default knn)");
   app.add_option("-o,--output", output, "Results (JSON Lines, written atomically)")->required();

@@ -298,6 +298,37 @@ TEST(FingerprintModelTest, FileRoundTripsAndRefusesCorruption) {
   EXPECT_THROW(model.Bind(elsewhere), std::invalid_argument);
 }
 
+TEST(FingerprintModelTest, OccupancyIsADensityOverTheGridPeakingOnTheTrainingTracks) {
+  const DriveTest& test = SimulatedDriveTest();
+  const RadioSetup setup(test.layout.records, RadioModelSpec(), "cells");
+  const TrainingSet set = MakeTrainingSet(setup, test.reports, test.truth, "reports");
+  const FingerprintModel model = FingerprintModel::Train(setup, set, FingerprintOptions());
+  const EnuBox extent = model.Extent();
+  const double flat = std::log(0.1 / extent.Area());
+  // Integrated on a 2.5 m lattice (a quarter of the grid step: the bilinear
+  // field is integrated exactly up to the lattice's edge effects).
+  const double step = 2.5;
+  double mass = 0.0;
+  for (double y = extent.min.y() + step / 2; y < extent.max.y(); y += step) {
+    for (double x = extent.min.x() + step / 2; x < extent.max.x(); x += step) {
+      mass += std::exp(model.LogOccupancy({x, y}, 0.1)) * step * step;
+    }
+  }
+  EXPECT_NEAR(mass, 1.0, 0.01);
+  // On a track far above the flat share; in the margin, 300 m from any
+  // track, and off the grid, the flat share alone.
+  EXPECT_GT(model.LogOccupancy(set.reports[250].position_in_enu, 0.1), flat + 2.0);
+  EXPECT_DOUBLE_EQ(model.LogOccupancy(extent.min + Eigen::Vector2d(20.0, 20.0), 0.1), flat);
+  EXPECT_DOUBLE_EQ(model.LogOccupancy(extent.min - Eigen::Vector2d(5.0, 5.0), 0.1), flat);
+  // A flat share of 1: flat everywhere.
+  EXPECT_DOUBLE_EQ(model.LogOccupancy(set.reports[250].position_in_enu, 1.0),
+                   -std::log(extent.Area()));
+  // Read from its file, unbound: the same prior.
+  const FingerprintModel read = FingerprintModel::Deserialize(model.Serialize(), "fp.bin");
+  EXPECT_DOUBLE_EQ(read.LogOccupancy(set.reports[250].position_in_enu, 0.1),
+                   model.LogOccupancy(set.reports[250].position_in_enu, 0.1));
+}
+
 TEST(FingerprintModelTest, NearestNeighbourOfATrainingReportIsItsOwnPosition) {
   const DriveTest& test = SimulatedDriveTest();
   const RadioSetup setup(test.layout.records, RadioModelSpec(), "cells");

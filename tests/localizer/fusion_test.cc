@@ -211,6 +211,32 @@ TEST(FusionTest, TrackingComesCloseToTheKalmanFilter) {
   EXPECT_LE(coverage, 0.99);
 }
 
+TEST(FusionTest, AnOccupancyPriorCountsOncePerPosition) {
+  // Radio at the origin (sigma 30 m) and a Gaussian prior of sigma 30 m
+  // about (60, 0): one report's posterior mean is (30, 0), sigma 21.2 m.
+  RadioEvidence radio = Radio({0.0, 0.0});
+  radio.log_prior = [](const Eigen::Vector2d& x) {
+    return -0.5 * (x - Eigen::Vector2d(60.0, 0.0)).squaredNorm() / (30.0 * 30.0) -
+           std::log(2.0 * M_PI * 30.0 * 30.0);
+  };
+  const FusionEstimate single = Single(&radio, nullptr);
+  EXPECT_NEAR(single.position_in_enu.x(), 30.0, 3.0);
+  EXPECT_NEAR(single.covariance(0, 0), 450.0, 80.0);
+  // A phone at rest, 20 reports 2 s apart, each with the full radio
+  // evidence: the radio counts 20 times, the prior once, so the mean is
+  // 60 / 21 = 2.9 m (the prior weighed at every report would keep it at 30).
+  FusionOptions options;
+  options.track_radio_power = 1.0;
+  options.acceleration_sigma_mps2 = 0.02;
+  options.initial_speed_sigma_mps = 0.05;
+  FusionFilter filter(options);
+  FusionEstimate tracked;
+  for (int k = 0; k < 20; ++k) tracked = filter.Update(2.0 * k, &radio, nullptr);
+  std::cout << "[ measured ] single " << single.position_in_enu.x() << " m, tracked "
+            << tracked.position_in_enu.x() << " m\n";
+  EXPECT_NEAR(tracked.position_in_enu.x(), 60.0 / 21.0, 4.0);
+}
+
 TEST(FusionTest, TrackingRecoversAfterAJump) {
   // The phone jumps 2 km (a wrong track, or a handover to a far cell): the
   // relocation mode brings the cloud there within a few reports.

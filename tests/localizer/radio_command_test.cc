@@ -179,6 +179,11 @@ TEST(RadioCommandTest, RefusesBadInputAndKeepsTheOutput) {
   const auto rejected = radio("twice.csv", twice, " --duplicate-cells reject");
   EXPECT_EQ(rejected.exit_code, 3);
   EXPECT_THAT(rejected.err, HasSubstr("twice.csv:4"));
+  // An occupancy prior with no flat share: a configuration error (exit 5).
+  const auto no_flat = radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n",
+                             " --occupancy-flat-share 0");
+  EXPECT_EQ(no_flat.exit_code, 5);
+  EXPECT_THAT(no_flat.err, HasSubstr("--occupancy-flat-share"));
   // A cell without a position.
   testing::WriteTextFile(dir.File("no_position.csv"), "cell_id,lat,lon\na,31.29,\n");
   const auto no_position =
