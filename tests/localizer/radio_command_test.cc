@@ -180,8 +180,8 @@ TEST(RadioCommandTest, RefusesBadInputAndKeepsTheOutput) {
   EXPECT_EQ(rejected.exit_code, 3);
   EXPECT_THAT(rejected.err, HasSubstr("twice.csv:4"));
   // An occupancy prior with no flat share: a configuration error (exit 5).
-  const auto no_flat = radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n",
-                             " --occupancy-flat-share 0");
+  const auto no_flat =
+      radio("ok.csv", "report_id,cell_id,rss_dbm\nr,a,-80\n", " --occupancy-flat-share 0");
   EXPECT_EQ(no_flat.exit_code, 5);
   EXPECT_THAT(no_flat.err, HasSubstr("--occupancy-flat-share"));
   // A cell without a position.
