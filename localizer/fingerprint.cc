@@ -343,9 +343,29 @@ void FingerprintModel::Bind(const RadioSetup& setup) {
   }
 }
 
+double FingerprintModel::OccupancyWeight(int64_t node) const {
+  return std::min(weight_[static_cast<size_t>(node)], 1.0f);
+}
+
 void FingerprintModel::SumOccupancy() {
   weight_total_ = 0.0;
-  for (const float w : weight_) weight_total_ += std::min(w, 1.0f);
+  for (int64_t node = 0; node < static_cast<int64_t>(weight_.size()); ++node) {
+    weight_total_ += OccupancyWeight(node);
+  }
+}
+
+template <typename NodeValueFn>
+std::optional<double> FingerprintModel::Bilinear(const Eigen::Vector2d& position_in_enu,
+                                                 NodeValueFn&& value) const {
+  const Eigen::Vector2d f = (position_in_enu - grid_origin_) / options_.step_m;
+  const double fx = std::floor(f.x());
+  const double fy = std::floor(f.y());
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < nx_ - 1 && fy < ny_ - 1)) return std::nullopt;
+  const int64_t node = static_cast<int64_t>(fy) * nx_ + static_cast<int64_t>(fx);
+  const double tx = f.x() - fx;
+  const double ty = f.y() - fy;
+  return (1.0 - ty) * ((1.0 - tx) * value(node) + tx * value(node + 1)) +
+         ty * ((1.0 - tx) * value(node + nx_) + tx * value(node + nx_ + 1));
 }
 
 const RadioSetup& FingerprintModel::setup() const {
@@ -355,23 +375,13 @@ const RadioSetup& FingerprintModel::setup() const {
 
 double FingerprintModel::LogOccupancy(const Eigen::Vector2d& position_in_enu,
                                       double floor_share) const {
-  const double step = options_.step_m;
   const double flat = floor_share / Extent().Area();
-  const Eigen::Vector2d f = (position_in_enu - grid_origin_) / step;
-  const double fx = std::floor(f.x());
-  const double fy = std::floor(f.y());
-  if (!(weight_total_ > 0.0 && fx >= 0.0 && fy >= 0.0 && fx < nx_ - 1 && fy < ny_ - 1)) {
-    return std::log(flat);
-  }
-  const size_t node = static_cast<size_t>(fy) * static_cast<size_t>(nx_) + static_cast<size_t>(fx);
-  const size_t row = static_cast<size_t>(nx_);
-  const double tx = f.x() - fx;
-  const double ty = f.y() - fy;
-  auto support = [this](size_t i) { return std::min(weight_[i], 1.0f); };
-  const double weight = (1.0 - ty) * ((1.0 - tx) * support(node) + tx * support(node + 1)) +
-                        ty * ((1.0 - tx) * support(node + row) + tx * support(node + row + 1));
+  const std::optional<double> weight =
+      Bilinear(position_in_enu, [this](int64_t node) { return OccupancyWeight(node); });
+  if (!weight || !(weight_total_ > 0.0)) return std::log(flat);
   // The bilinear field integrates to the nodes' sum times a cell's area.
-  return std::log((1.0 - floor_share) * weight / (weight_total_ * step * step) + flat);
+  const double step = options_.step_m;
+  return std::log((1.0 - floor_share) * *weight / (weight_total_ * step * step) + flat);
 }
 
 EnuBox FingerprintModel::Extent() const {
@@ -516,18 +526,9 @@ double FingerprintModel::ReportLikelihood::NodeValue(int64_t node) {
 
 double FingerprintModel::ReportLikelihood::RawLogLikelihood(
     const Eigen::Vector2d& position_in_enu) {
-  const FingerprintModel& m = model_;
-  const Eigen::Vector2d f = (position_in_enu - m.grid_origin_) / m.options_.step_m;
-  const double fx = std::floor(f.x());
-  const double fy = std::floor(f.y());
-  if (!(fx >= 0.0 && fy >= 0.0 && fx < m.nx_ - 1 && fy < m.ny_ - 1)) {
-    return m.OffGridLogLikelihood(heard_, position_in_enu);
-  }
-  const int64_t node = static_cast<int64_t>(fy) * m.nx_ + static_cast<int64_t>(fx);
-  const double tx = f.x() - fx;
-  const double ty = f.y() - fy;
-  return (1.0 - ty) * ((1.0 - tx) * NodeValue(node) + tx * NodeValue(node + 1)) +
-         ty * ((1.0 - tx) * NodeValue(node + m.nx_) + tx * NodeValue(node + m.nx_ + 1));
+  const std::optional<double> value =
+      model_.Bilinear(position_in_enu, [this](int64_t node) { return NodeValue(node); });
+  return value ? *value : model_.OffGridLogLikelihood(heard_, position_in_enu);
 }
 
 double FingerprintModel::ReportLikelihood::LogLikelihood(const Eigen::Vector2d& position_in_enu) {

@@ -186,6 +186,12 @@ class FingerprintModel {
   double OffGridLogLikelihood(const std::vector<HeardCell>& heard,
                               const Eigen::Vector2d& position_in_enu) const;
   Eigen::Vector2d NodePosition(int64_t node) const;
+  // The bilinear blend of value(node) over the grid cell holding `position`;
+  // nullopt outside the grid's inner cells.
+  template <typename NodeValueFn>
+  std::optional<double> Bilinear(const Eigen::Vector2d& position_in_enu, NodeValueFn&& value) const;
+  // A node's kernel weight capped at one pass of a track (the occupancy's).
+  double OccupancyWeight(int64_t node) const;
   void SumOccupancy();  // weight_total_ from weight_ (after Train and Deserialize)
 
   FingerprintOptions options_;

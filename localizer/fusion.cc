@@ -132,11 +132,6 @@ class EvidenceModel {
       right += c.prior;
     }
     log_wrong_prior_ = std::log(std::max(1.0 - right, 1e-12));
-    // A wrong fix lands where the phone might be a priori: flat over the
-    // domain. Then a fix's mode odds are the prior's times the ratio of the
-    // radio posterior to the flat prior at the fix, and radio that knows
-    // nothing leaves them at the prior.
-    log_clutter_ = log_flat_;
   }
 
   // Caches the radio terms at the particle's position.
@@ -146,7 +141,11 @@ class EvidenceModel {
   }
   double VisualLogLikelihood(const Eigen::Vector2d& x, int mode) const {
     if (mode <= 0) return 0.0;
-    return visual_[static_cast<size_t>(mode - 1)].LogDensity(x) - log_clutter_;
+    // A wrong fix lands where the phone might be a priori: flat over the
+    // domain (the clutter). Then a fix's mode odds are the prior's times the
+    // ratio of the radio posterior to the flat prior at the fix, and radio
+    // that knows nothing leaves them at the prior.
+    return visual_[static_cast<size_t>(mode - 1)].LogDensity(x) - log_flat_;
   }
   double LogModePrior(int mode) const {
     if (mode < 0) return 0.0;
@@ -240,8 +239,7 @@ class EvidenceModel {
   std::vector<Gaussian2d> visual_;
   std::vector<double> log_mode_prior_;
   double log_wrong_prior_ = 0.0;
-  double log_flat_;  // the flat prior's log density over the domain
-  double log_clutter_ = 0.0;
+  double log_flat_;  // the flat prior's (and the clutter's) log density over the domain
   std::map<std::pair<bool, int>, Eigen::Matrix2d> scales_;
 };
 
