@@ -30,11 +30,14 @@ DuplicateCells ParseDuplicateCells(const std::string& value) {
 }
 
 Shot LoadShotOfRecord(const ShotRecord& record, const std::string& shots_path,
-                      const std::string& intrinsics_path, const Map& map) {
-  if (shots_path.empty()) return LoadShot(record.image_path, intrinsics_path, map);
+                      const std::string& intrinsics_path, const Map& map,
+                      int64_t max_image_pixels) {
+  if (shots_path.empty()) {
+    return LoadShot(record.image_path, intrinsics_path, map, max_image_pixels);
+  }
   const std::string where = shots_path + ":" + std::to_string(record.line) + ", field 'image'";
   try {
-    return LoadShot(record.image_path, intrinsics_path, map);
+    return LoadShot(record.image_path, intrinsics_path, map, max_image_pixels);
   } catch (const IoError& error) {
     throw IoError(where, error.what());
   } catch (const InputError& error) {

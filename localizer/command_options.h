@@ -2,6 +2,7 @@
 // cells option, and a shot loaded with errors that name its CSV row.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -23,6 +24,6 @@ void AddOccupancyOption(CLI::App& command, double& flat_share);
 // The shot of `record`; with a `shots_path`, errors about the image also name
 // the CSV's line and field.
 Shot LoadShotOfRecord(const ShotRecord& record, const std::string& shots_path,
-                      const std::string& intrinsics_path, const Map& map);
+                      const std::string& intrinsics_path, const Map& map, int64_t max_image_pixels);
 
 }  // namespace bimodal

@@ -12,6 +12,7 @@
 #include "localizer/locate_drawing.h"
 #include "shared/map/map_file.h"
 #include "shared/tables/truth.h"
+#include "shared/util/cli.h"
 #include "shared/util/command.h"
 #include "shared/util/error.h"
 #include "shared/util/file.h"
@@ -41,6 +42,7 @@ void AddLocateCommand(CLI::App& app, LocateCommand& c) {
                      "report of its report_id");
   locate->add_option("--intrinsics", c.intrinsics_path,
                      "The shots' intrinsics (OpenCV YAML/JSON); default: EXIF, else the map's");
+  AddMaxImagePixelsOption(*locate, c.max_image_pixels);
   locate->add_option("--model", c.model_path,
                      "Radio model file; default: the fingerprint's, else log-distance P0 15 dBm, "
                      "n 3.5, sigma 6 dB");
@@ -109,6 +111,7 @@ void AddLocateCommand(CLI::App& app, LocateCommand& c) {
 }
 
 int RunLocate(LocateCommand& c) {
+  CheckMaxImagePixels(c.max_image_pixels);
   const bool has_reports = !c.inputs.reports_path.empty() || !c.inputs.request_path.empty();
   if (!c.inputs.reports_path.empty() && !c.inputs.request_path.empty()) {
     throw UsageError("locate: give --reports or --request, not both");
@@ -188,7 +191,8 @@ int RunLocate(LocateCommand& c) {
   const std::vector<LocateResult> results = LocateAll(
       locator, inputs.reports, inputs.shots,
       [&](const ShotRecord& record) {
-        return LoadShotOfRecord(record, c.inputs.shots_path, c.intrinsics_path, *inputs.map);
+        return LoadShotOfRecord(record, c.inputs.shots_path, c.intrinsics_path, *inputs.map,
+                                c.max_image_pixels);
       },
       [&progress]() { progress.Advance(); });
   progress.Finish();

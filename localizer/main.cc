@@ -45,6 +45,7 @@ struct VisionCommand {
   std::vector<double> search_center;
   double search_radius = 0.0;
   VisionOptions options;
+  int64_t max_image_pixels = kDefaultMaxImagePixels;
 };
 
 void AddVisionCommand(CLI::App& app, VisionCommand& c) {
@@ -61,6 +62,7 @@ void AddVisionCommand(CLI::App& app, VisionCommand& c) {
                      "The shots' intrinsics (OpenCV YAML/JSON); default: EXIF, else the map's "
                      "camera when the aspect ratio agrees, else a 60-degree field of view");
   vision->add_option("-o,--output", c.output, "Result file (written atomically); default stdout");
+  AddMaxImagePixelsOption(*vision, c.max_image_pixels);
   vision
       ->add_option("--max-image-size", c.options.max_image_size,
                    "Longest side the shot's features are detected at (0: full size)")
@@ -92,6 +94,7 @@ void AddVisionCommand(CLI::App& app, VisionCommand& c) {
 }
 
 int RunVision(const VisionCommand& c) {
+  CheckMaxImagePixels(c.max_image_pixels);
   if (c.image.empty() == c.shots_path.empty()) {
     throw UsageError("vision: give one shot image or --shots CSV, not both");
   }
@@ -125,7 +128,8 @@ int RunVision(const VisionCommand& c) {
   Progress progress("shots placed", records.size());
   size_t accepted = 0;
   for (const ShotRecord& record : records) {
-    const Shot shot = LoadShotOfRecord(record, c.shots_path, c.intrinsics_path, map);
+    const Shot shot =
+        LoadShotOfRecord(record, c.shots_path, c.intrinsics_path, map, c.max_image_pixels);
     const VisionResult result = localizer.Localize(shot);
     if (result.accepted) ++accepted;
     const nlohmann::json json =

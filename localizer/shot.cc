@@ -32,13 +32,17 @@ std::optional<Camera> MapCameraFor(const Map& map, int width, int height) {
 
 }  // namespace
 
-Shot LoadShot(const std::string& path, const std::string& intrinsics_path, const Map& map) {
+Shot LoadShot(const std::string& path, const std::string& intrinsics_path, const Map& map,
+              int64_t max_image_pixels) {
   if (!std::filesystem::is_regular_file(path)) throw IoError(path, "no such image file");
+  CheckImageHeaderPixels(path, max_image_pixels);
+  CheckJpegComplete(path);
   Shot shot;
   shot.path = path;
   shot.image = cv::imread(path, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
   if (shot.image.empty()) throw IoError(path, "cannot decode the image (JPEG, PNG, ...)");
   const int width = shot.image.cols, height = shot.image.rows;
+  CheckImagePixels(path, width, height, max_image_pixels);
   if (width < 16 || height < 16) {
     throw InputError(path, 0, "image",
                      "image is " + std::to_string(width) + "x" + std::to_string(height) +

@@ -2,11 +2,13 @@
 // ignored, so that pixels and intrinsics agree), and its camera.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include <opencv2/core.hpp>
 
 #include "shared/camera/camera.h"
+#include "shared/camera/exif.h"
 #include "shared/map/map.h"
 
 namespace bimodal {
@@ -25,7 +27,10 @@ struct Shot {
 // image's EXIF focal length, else the map's first camera when the aspect ratio
 // agrees, else a 60-degree default (with a warning). Throws IoError when the
 // image cannot be read, InputError (naming the file and field) when it is
-// empty or the intrinsics do not fit it.
-Shot LoadShot(const std::string& path, const std::string& intrinsics_path, const Map& map);
+// empty, a JPEG cut short, larger than `max_image_pixels` (refused from its
+// header before decoding, see CheckImageHeaderPixels) or the intrinsics do
+// not fit it.
+Shot LoadShot(const std::string& path, const std::string& intrinsics_path, const Map& map,
+              int64_t max_image_pixels = kDefaultMaxImagePixels);
 
 }  // namespace bimodal

@@ -186,7 +186,7 @@ class FrameRegistrar {
     for (Landmark& landmark : map->landmarks) landmarks[landmark.landmark_id] = &landmark;
     std::set<uint64_t> coloured;
     std::vector<FramePose> poses;
-    FrameSource source(front_.input);
+    FrameSource source(front_.input, front_.max_image_pixels);
     Progress progress("frames posed", front_.frame_names.size());
     Frame frame;
     while (source.Next(&frame)) {

@@ -7,6 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "shared/camera/exif.h"
 #include "shared/util/error.h"
 
 namespace bimodal {
@@ -24,7 +25,8 @@ bool IsImageFile(const fs::path& path) {
 
 }  // namespace
 
-FrameSource::FrameSource(const std::string& path) : path_(path) {
+FrameSource::FrameSource(const std::string& path, int64_t max_image_pixels)
+    : path_(path), max_image_pixels_(max_image_pixels) {
   std::error_code error;
   if (fs::is_directory(path, error)) {
     for (const auto& entry : fs::directory_iterator(path, error)) {
@@ -44,6 +46,9 @@ FrameSource::FrameSource(const std::string& path) : path_(path) {
   if (!capture_.open(path, cv::CAP_FFMPEG)) {
     throw IoError(path, "cannot open as a video (OpenCV's FFmpeg backend)");
   }
+  CheckImagePixels(path, static_cast<int64_t>(capture_.get(cv::CAP_PROP_FRAME_WIDTH)),
+                   static_cast<int64_t>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT)),
+                   max_image_pixels_);
 }
 
 int FrameSource::ExpectedFrames() const {
@@ -58,8 +63,11 @@ bool FrameSource::Next(Frame* frame) {
     const std::string& file = images_[static_cast<size_t>(next_)];
     // As stored: the EXIF orientation is not applied, so that the pixels
     // agree with the EXIF intrinsics (which describe the stored image).
+    CheckImageHeaderPixels(file, max_image_pixels_);
+    CheckJpegComplete(file);
     frame->image = cv::imread(file, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
     if (frame->image.empty()) throw InputError(file, 0, "image", "cannot be decoded");
+    CheckImagePixels(file, frame->image.cols, frame->image.rows, max_image_pixels_);
     frame->index = next_;
     frame->name = fs::path(file).filename().string();
     frame->path = file;

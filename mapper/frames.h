@@ -3,12 +3,15 @@
 // as they are asked for (never the whole video in memory).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
+
+#include "shared/camera/exif.h"
 
 namespace bimodal {
 
@@ -24,12 +27,14 @@ class FrameSource {
  public:
   // A video file or a folder (.jpg, .jpeg, .png, .bmp, .tif, .tiff, any
   // case). Throws IoError if the path cannot be opened, InputError naming it
-  // if a folder holds no images.
-  explicit FrameSource(const std::string& path);
+  // if a folder holds no images or a video's frames have more than
+  // `max_image_pixels` pixels.
+  explicit FrameSource(const std::string& path, int64_t max_image_pixels = kDefaultMaxImagePixels);
 
   // The next frame, or false at the end. A folder image that cannot be
-  // decoded, and a video with no decodable frame at all, throw InputError
-  // naming the file.
+  // decoded, is a JPEG cut short or has more than `max_image_pixels` pixels
+  // (refused from its header, before decoding), and a video with no
+  // decodable frame at all, throw InputError naming the file.
   bool Next(Frame* frame);
 
   bool is_video() const { return is_video_; }
@@ -40,6 +45,7 @@ class FrameSource {
 
  private:
   std::string path_;
+  int64_t max_image_pixels_;
   bool is_video_ = false;
   std::vector<std::string> images_;  // folder: file paths in name order
   cv::VideoCapture capture_;

@@ -84,6 +84,7 @@ void FrontEndOptions::Check() const {
   verify.Check();
   key_frames.Check();
   CheckOption(sequential_neighbours >= 1, "sequential_neighbours must be >= 1");
+  CheckOption(max_image_pixels > 0, "max_image_pixels (--max-image-pixels) must be positive");
   CheckOption(loop_candidates >= 0, "loop_candidates must be >= 0");
 }
 
@@ -91,11 +92,12 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
   options.Check();
   FrontEndResult result;
   result.input = options.input;
+  result.max_image_pixels = options.max_image_pixels;
   std::optional<Camera> file_camera;
   if (!options.intrinsics_path.empty()) file_camera = ReadIntrinsics(options.intrinsics_path);
   std::optional<GeotagTable> geotag_table;
   if (!options.geotags_path.empty()) geotag_table = ReadGeotagsFile(options.geotags_path);
-  FrameSource source(options.input);
+  FrameSource source(options.input, options.max_image_pixels);
   std::vector<FrameStamp> stamps;
   std::vector<std::optional<Geotag>> exif_geotags;
 

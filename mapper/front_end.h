@@ -8,12 +8,14 @@
 // keeps the key frames' only.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "mapper/key_frames.h"
 #include "mapper/verify.h"
+#include "shared/camera/exif.h"
 #include "shared/features/grid_sift.h"
 #include "shared/features/matching.h"
 #include "shared/features/signature.h"
@@ -22,7 +24,8 @@
 namespace bimodal {
 
 struct FrontEndOptions {
-  std::string input;  // video file or image folder
+  std::string input;                                  // video file or image folder
+  int64_t max_image_pixels = kDefaultMaxImagePixels;  // frames larger are refused (FrameSource)
   // Intrinsics: this file; else the first image's EXIF (focal length); else
   // a 60-degree field-of-view default, flagged, with uncalibrated
   // (fundamental / homography) verification.
@@ -53,6 +56,7 @@ struct KeyFramePair {
 
 struct FrontEndResult {
   std::string input;
+  int64_t max_image_pixels = kDefaultMaxImagePixels;  // of the options, for reading it again
   bool calibrated = false;
   Camera camera;              // the one verification used (source: file, EXIF or default)
   std::string geotag_source;  // the CSV, "exif", or "" (none)

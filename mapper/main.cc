@@ -32,6 +32,7 @@ void AddExportOptions(CLI::App& command, ExportOptions& options) {
 void AddFrontEndOptions(CLI::App& command, FrontEndOptions& options) {
   command.add_option("input", options.input, "Video file or folder of images (name order)")
       ->required();
+  AddMaxImagePixelsOption(command, options.max_image_pixels);
   command.add_option("--intrinsics", options.intrinsics_path,
                      "Intrinsics file (camera.yml): essential-matrix verification; without it, "
                      "EXIF focal length, else a 60-degree default refined by bundle adjustment");

@@ -8,6 +8,7 @@
 #include <exiv2/exiv2.hpp>
 
 #include "shared/util/error.h"
+#include "shared/util/file.h"
 
 namespace bimodal {
 namespace {
@@ -180,6 +181,53 @@ ExifInfo ReadExif(const std::string& path) {
     throw InputError(path, 0, "metadata", e.what());
   }
   return ReadExifData(*image, path);
+}
+
+void CheckImagePixels(const std::string& path, int64_t width, int64_t height, int64_t max_pixels) {
+  if (width * height <= max_pixels) return;
+  throw InputError(path, 0, "image",
+                   "the image is " + std::to_string(width) + "x" + std::to_string(height) + ", " +
+                       std::to_string(width * height) + " pixels, more than the limit of " +
+                       std::to_string(max_pixels) + " (--max-image-pixels)");
+}
+
+void CheckJpegComplete(const std::string& path) {
+  const std::string bytes = ReadFileToString(path);
+  if (bytes.size() < 3 || bytes.compare(0, 3, "\xFF\xD8\xFF") != 0) return;  // not a JPEG
+  // Walk the marker segments (each FF xx and a big-endian length that counts
+  // itself) to the first start of scan; an EXIF thumbnail, with its own
+  // markers, sits inside APP1 and is skipped with it.
+  size_t at = 2;
+  while (at + 4 <= bytes.size() && static_cast<unsigned char>(bytes[at]) == 0xFF) {
+    const auto marker = static_cast<unsigned char>(bytes[at + 1]);
+    if (marker == 0xDA) break;  // start of scan
+    if (marker == 0xFF) {       // a fill byte before a marker
+      ++at;
+      continue;
+    }
+    const size_t length = static_cast<size_t>(static_cast<unsigned char>(bytes[at + 2])) << 8 |
+                          static_cast<unsigned char>(bytes[at + 3]);
+    at += 2 + length;
+  }
+  // In the entropy-coded data a 0xFF byte is followed by 0x00 or a restart
+  // marker, so FF D9 is the end of image.
+  if (at + 4 > bytes.size() || bytes.find("\xFF\xD9", at) == std::string::npos) {
+    throw InputError(path, 0, "image",
+                     "the JPEG is truncated: no end-of-image marker after its data (" +
+                         std::to_string(bytes.size()) + " bytes)");
+  }
+}
+
+void CheckImageHeaderPixels(const std::string& path, int64_t max_pixels) {
+  decltype(Exiv2::ImageFactory::open(path)) image;
+  try {
+    image = Exiv2::ImageFactory::open(path);
+    if (image.get() == nullptr) return;
+    image->readMetadata();
+  } catch (const Exiv2::AnyError&) {
+    return;  // not a header Exiv2 reads: the decoder's own limit applies
+  }
+  CheckImagePixels(path, image->pixelWidth(), image->pixelHeight(), max_pixels);
 }
 
 std::optional<Camera> CameraFromExif(const ExifInfo& exif) {

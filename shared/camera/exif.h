@@ -2,6 +2,7 @@
 // file is given.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -34,6 +35,27 @@ struct ExifInfo {
 // metadata corrupt or out of range. Tags that are absent, zero (EXIF's
 // "unknown") or 0/0 are left unset.
 ExifInfo ReadExif(const std::string& path);
+
+// Images of more pixels than this are refused before decoding: decoded, a
+// 20000 x 20000 photo takes 1.2 GB. Phone photos have 12 to 50 megapixels,
+// a few 200; a 4K video frame has 8.3.
+inline constexpr int64_t kDefaultMaxImagePixels = 100'000'000;
+
+// Throws InputError(path, 0, "image", ...) when the image's header, read by
+// Exiv2 without decoding the pixels, gives more than `max_pixels` pixels. A
+// file whose header Exiv2 cannot read passes: OpenCV then decodes it within
+// its own limit of 2^30 pixels, and the caller checks the decoded size with
+// CheckImagePixels.
+void CheckImageHeaderPixels(const std::string& path, int64_t max_pixels);
+// The same check for a size known otherwise (decoded, or a video's frames).
+void CheckImagePixels(const std::string& path, int64_t width, int64_t height, int64_t max_pixels);
+
+// Throws InputError(path, 0, "image", ...) for a JPEG cut short (a truncated
+// MMS photo or download): no end-of-image marker after its first scan.
+// libjpeg decodes such a file with a warning and grey where the data ends.
+// Other files pass (PNG's decoder refuses truncation itself). Throws IoError
+// when the file cannot be read.
+void CheckJpegComplete(const std::string& path);
 
 // The camera EXIF implies (source kExif), or nullopt when EXIF has no usable
 // focal length. The focal length in pixels comes from FocalLengthIn35mmFormat

@@ -46,6 +46,21 @@ std::string OpenCvMessage(const cv::Exception& e) {
   throw InputError(path, 0, "", "OpenCV cannot read it: " + text);
 }
 
+// The largest side of a matrix in an intrinsics file.
+constexpr int kMaxMatrixSide = 16;
+
+// OpenCV 4.6's XML parser dereferences a null pointer on a NUL byte in the
+// declaration (found by intrinsics_fuzzer); no text format holds one, so it
+// is refused before OpenCV sees the file.
+void RefuseNulBytes(const std::string& path) {
+  const std::string text = ReadFileToString(path);
+  const size_t nul = text.find('\0');
+  if (nul == std::string::npos) return;
+  const int64_t line =
+      1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n');
+  throw InputError(path, line, "", "a NUL byte: not a text file (YAML, JSON or XML)");
+}
+
 int ReadPositiveInt(const cv::FileNode& node, const std::string& path, const char* field) {
   if (node.empty() || node.isNone()) throw InputError(path, 0, field, "missing");
   double value = 0.0;
@@ -82,9 +97,25 @@ std::vector<double> ReadNumbers(const cv::FileNode& node, const std::string& pat
   if (!node.isMap() || node["rows"].empty() || node["cols"].empty() || node["data"].empty()) {
     throw InputError(path, 0, field, "must be an opencv-matrix (rows, cols, dt, data)");
   }
+  // An intrinsics matrix is 3x3 or holds at most 14 coefficients; OpenCV
+  // would allocate whatever rows x cols says before reading the data.
+  const cv::FileNode rows_node = node["rows"], cols_node = node["cols"];
+  const auto side = [](const cv::FileNode& n) {
+    return n.isInt() || n.isReal() ? static_cast<double>(n) : -1.0;
+  };
+  const double rows_value = side(rows_node), cols_value = side(cols_node);
+  if (!(rows_value >= 0.0 && rows_value <= kMaxMatrixSide && cols_value >= 0.0 &&
+        cols_value <= kMaxMatrixSide) ||
+      rows_value != std::floor(rows_value) || cols_value != std::floor(cols_value)) {
+    throw InputError(
+        path, 0, field,
+        "rows and cols must be whole numbers from 0 to " + std::to_string(kMaxMatrixSide));
+  }
+  const int declared_rows = static_cast<int>(rows_value);
+  const int declared_cols = static_cast<int>(cols_value);
   const cv::FileNode data = node["data"];
   const std::string dt = node["dt"].isString() ? static_cast<std::string>(node["dt"]) : "";
-  const int expected = static_cast<int>(node["rows"]) * static_cast<int>(node["cols"]);
+  const int expected = declared_rows * declared_cols;
   if (dt.size() == 1 && data.isSeq() && static_cast<int>(data.size()) != expected) {
     throw InputError(path, 0, field,
                      "data holds " + std::to_string(data.size()) + " values, rows x cols is " +
@@ -206,6 +237,7 @@ Camera ReadIntrinsics(const std::string& path) {
   }
   if (std::filesystem::is_directory(path))
     throw IoError(path, "is a folder, not an intrinsics file");
+  RefuseNulBytes(path);
   try {
     cv::FileStorage storage(path, cv::FileStorage::READ);
     if (!storage.isOpened()) {

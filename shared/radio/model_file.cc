@@ -250,6 +250,9 @@ RadioModelSpec ParseRadioModel(const std::string& json_text, const std::string& 
   } catch (const Json::parse_error& error) {
     // nlohmann's message carries the line and column of the fault.
     reader.Fail("", std::string("not valid JSON: ") + error.what());
+  } catch (const Json::exception& error) {
+    // A number beyond a double's range (out_of_range; found by fingerprint_model_fuzzer).
+    reader.Fail("", std::string("not valid JSON: ") + error.what());
   }
   reader.ExpectObject(root, "");
   reader.OnlyKeys(root, "",

@@ -179,6 +179,9 @@ Report Parse(std::string_view json_text, const std::string& name, IdPolicy polic
     const size_t offset = error.byte > 0 ? error.byte - 1 : 0;
     throw InputError(name, LineOfByte(json_text, offset), "byte " + std::to_string(error.byte),
                      std::string("malformed JSON: ") + error.what());
+  } catch (const Json::exception& error) {
+    // A number beyond a double's range (out_of_range, found by fuzzing).
+    throw InputError(name, 0, "", std::string("malformed JSON: ") + error.what());
   }
   return RequestParser(name, policy).Parse(request);
 }

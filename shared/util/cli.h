@@ -6,10 +6,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
 #include "shared/util/command.h"
+#include "shared/util/error.h"
 #include "shared/util/log.h"
 #include "shared/util/progress.h"
 #include "shared/util/version.h"
@@ -41,6 +43,18 @@ inline void AddCommonFlags(CLI::App& app, const std::string& program, CommonFlag
   app.add_flag("-q,--quiet", flags.quiet, "No progress bars; only warnings and errors on stderr");
   app.add_option("--log-level", flags.log_level, "debug, info, warning, error or silent")
       ->capture_default_str();
+}
+
+// --max-image-pixels for a command that reads photos or frames; `value`
+// holds the default (kDefaultMaxImagePixels of shared/camera/exif.h). The
+// command checks it with CheckMaxImagePixels (exit 5 when not positive).
+inline void AddMaxImagePixelsOption(CLI::App& app, int64_t& value) {
+  app.add_option("--max-image-pixels", value,
+                 "Refuse images of more pixels than this, from their header, before decoding")
+      ->capture_default_str();
+}
+inline void CheckMaxImagePixels(int64_t value) {
+  CheckOption(value > 0, "--max-image-pixels must be positive");
 }
 
 // Parses; on --help/--version or a parse error returns the exit code to end

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared/util/file.h"
+
 namespace bimodal::testing {
 
 TempDir::TempDir() {
@@ -30,6 +32,20 @@ void WriteTextFile(const std::string& path, const std::string& contents) {
   std::ofstream out(path, std::ios::binary);
   out << contents;
   if (!out) throw std::runtime_error("cannot write test file " + path);
+}
+
+void WriteJpegClaimingSize(const std::string& jpeg_path, int width, int height,
+                           const std::string& out_path) {
+  std::string bytes = ReadFileToString(jpeg_path);
+  const size_t sof = bytes.find("\xFF\xC0");
+  if (sof == std::string::npos || sof + 9 > bytes.size()) {
+    throw std::runtime_error("no SOF0 header in " + jpeg_path);
+  }
+  bytes[sof + 5] = static_cast<char>(height >> 8);
+  bytes[sof + 6] = static_cast<char>(height & 0xFF);
+  bytes[sof + 7] = static_cast<char>(width >> 8);
+  bytes[sof + 8] = static_cast<char>(width & 0xFF);
+  WriteTextFile(out_path, bytes);
 }
 
 }  // namespace bimodal::testing

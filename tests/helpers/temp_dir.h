@@ -22,4 +22,10 @@ class TempDir {
 // Writes `contents` to `path` (plain, not atomic: test fixtures only).
 void WriteTextFile(const std::string& path, const std::string& contents);
 
+// Copies the JPEG at `jpeg_path` to `out_path` with the size in its SOF0
+// header replaced by width x height, as a hostile or broken file would claim
+// it (the compressed data stays that of the original size).
+void WriteJpegClaimingSize(const std::string& jpeg_path, int width, int height,
+                           const std::string& out_path);
+
 }  // namespace bimodal::testing

@@ -136,6 +136,22 @@ TEST_F(FrontEndTest, BadInputIsRefusedAndNothingIsWritten) {
   EXPECT_EQ(far.exit_code, 3) << far.err;
   EXPECT_NE(far.err.find("far.csv"), std::string::npos) << far.err;
   EXPECT_FALSE(std::filesystem::exists(out));
+
+  // A frame whose header claims 20000 x 20000 pixels (1.2 GB decoded) is
+  // refused from its header; a limit that is not positive is refused at once.
+  std::filesystem::create_directories(temp_->File("huge"));
+  testing::WriteJpegClaimingSize(Path("frames/frame_00000.jpg"), 20000, 20000,
+                                 temp_->File("huge/frame_00000.jpg"));
+  const testing::CommandResult huge =
+      testing::RunProjectCommand("mapper", "match " + temp_->File("huge") + " -o " + out);
+  EXPECT_EQ(huge.exit_code, 3) << huge.err;
+  EXPECT_NE(huge.err.find("huge/frame_00000.jpg"), std::string::npos) << huge.err;
+  EXPECT_NE(huge.err.find("20000x20000"), std::string::npos) << huge.err;
+  const testing::CommandResult zero = testing::RunProjectCommand(
+      "mapper", "match " + Path("frames") + " --max-image-pixels 0 -o " + out);
+  EXPECT_EQ(zero.exit_code, 5) << zero.err;
+  EXPECT_NE(zero.err.find("--max-image-pixels"), std::string::npos) << zero.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace

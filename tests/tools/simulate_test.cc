@@ -111,8 +111,14 @@ TEST(SimulateOptionsTest, JsonRoundTripsAndRefusesUnknownFields) {
   expect_error(
       [](SimulationOptions& o) { ApplyScenarioJson(R"({"scene": {"blocks": 3}})", "s.json", o); },
       "scene.blocks");
-  expect_error([](SimulationOptions& o) { ApplyScenarioJson("{\"seed\": ", "s.json", o); },
-               "s.json");
+  try {
+    SimulationOptions o = PresetOptions("sample");
+    ApplyScenarioJson("{\n\"seed\": ", "s.json", o);
+    ADD_FAILURE() << "no InputError for JSON cut short";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.file(), "s.json");
+    EXPECT_EQ(error.line(), 2);
+  }
   expect_error([](SimulationOptions&) { PresetOptions("town"); }, "town");
   expect_error(
       [](SimulationOptions& o) {

@@ -121,7 +121,7 @@ std::vector<ScoredEstimate> ScoreResults(const std::string& results_path,
     Json result;
     try {
       result = Json::parse(text);
-    } catch (const Json::parse_error& error) {
+    } catch (const Json::exception& error) {  // parse_error, or out_of_range for 1e999
       throw InputError(results_path, line, "", std::string("not valid JSON: ") + error.what());
     }
     const auto id = result.find("report_id");

@@ -1,5 +1,6 @@
 #include "tools/sim/options.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -373,7 +374,14 @@ void ApplyScenarioJson(const std::string& json_text, const std::string& origin,
   try {
     tree = json::parse(json_text);
   } catch (const json::parse_error& error) {
-    throw ConfigError(origin + ": not valid JSON: " + error.what());
+    // A file that is not JSON is input refused (exit 3), naming its line; a
+    // field out of range is an option (ConfigError, exit 5).
+    const size_t end = std::min<size_t>(error.byte, json_text.size());
+    const auto line = 1 + std::count(json_text.begin(),
+                                     json_text.begin() + static_cast<std::ptrdiff_t>(end), '\n');
+    throw InputError(origin, line, "", std::string("not valid JSON: ") + error.what());
+  } catch (const json::exception& error) {  // out_of_range: a number beyond a double's
+    throw InputError(origin, 0, "", std::string("not valid JSON: ") + error.what());
   }
   if (!tree.is_object()) throw ConfigError(origin + ": a scenario must be a JSON object");
   FromJson reader{tree, "", origin};
@@ -390,8 +398,8 @@ void ApplyOverride(const std::string& assignment, SimulationOptions& options) {
   json value;
   try {
     value = json::parse(text);
-  } catch (const json::parse_error&) {
-    value = text;  // a bare word is a string
+  } catch (const json::exception&) {
+    value = text;  // a bare word (or a number beyond a double's range) is a string
   }
   // Build {"a": {"b": value}} from "a.b".
   std::vector<std::string> keys;

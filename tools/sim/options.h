@@ -119,7 +119,8 @@ std::vector<std::string> PresetNames();
 std::string OptionsToJson(const SimulationOptions& options);
 // Applies a scenario: a JSON object with any subset of the tree's fields.
 // Unknown fields and wrong types throw ConfigError naming `origin` and the
-// field path (e.g. "video.camera.width").
+// field path (e.g. "video.camera.width"); text that is not JSON throws
+// InputError naming `origin` and the line.
 void ApplyScenarioJson(const std::string& json_text, const std::string& origin,
                        SimulationOptions& options);
 // Applies "key.path=value" (value parsed as JSON, else taken as a string).

@@ -156,6 +156,59 @@ TEST(ReadExifTest, TruncatedImageIsInputError) {
   }
 }
 
+TEST(ImagePixelsTest, AHeaderClaimingTooManyPixelsIsRefusedBeforeDecoding) {
+  TempDir dir;
+  const std::string small = TaggedJpeg(dir, "small.jpg", 64, 48, {});
+  // 64 x 48 = 3072 pixels: the limit is inclusive.
+  EXPECT_NO_THROW(CheckImageHeaderPixels(small, 3072));
+  EXPECT_THROW(CheckImageHeaderPixels(small, 3071), InputError);
+  // 20000 x 20000 claimed by the header: decoded, 1.2 GB of BGR.
+  const std::string huge = dir.File("huge.jpg");
+  testing::WriteJpegClaimingSize(small, 20000, 20000, huge);
+  try {
+    CheckImageHeaderPixels(huge, kDefaultMaxImagePixels);
+    ADD_FAILURE() << "accepted a 20000 x 20000 header";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), huge);
+    EXPECT_EQ(e.field(), "image");
+    EXPECT_THAT(e.message(), ::testing::HasSubstr("20000x20000, 400000000 pixels"));
+    EXPECT_THAT(e.message(), ::testing::HasSubstr("--max-image-pixels"));
+  }
+  // A file whose header Exiv2 cannot read passes, for the decoder's check.
+  const std::string text = dir.File("notes.jpg");
+  WriteTextFile(text, "not an image at all\n");
+  EXPECT_NO_THROW(CheckImageHeaderPixels(text, 1));
+  EXPECT_THROW(CheckImagePixels(text, 2, 1, 1), InputError);
+  EXPECT_NO_THROW(CheckImagePixels(text, 1, 1, 1));
+}
+
+TEST(ImagePixelsTest, AJpegCutShortIsRefused) {
+  TempDir dir;
+  // With EXIF (an APP1 segment holding a thumbnail's markers would do too).
+  const std::string whole =
+      TaggedJpeg(dir, "whole.jpg", 64, 48, {{"Exif.Photo.FocalLength", "4/1"}});
+  EXPECT_NO_THROW(CheckJpegComplete(whole));
+  const std::string bytes = ReadFileToString(whole);
+  const std::string cut = dir.File("cut.jpg");
+  for (const size_t size : {bytes.size() - 2, bytes.size() * 2 / 3, size_t{40}}) {
+    WriteTextFile(cut, bytes.substr(0, size));
+    try {
+      CheckJpegComplete(cut);
+      ADD_FAILURE() << "accepted a JPEG cut to " << size << " bytes";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), cut);
+      EXPECT_THAT(e.message(), ::testing::HasSubstr("truncated"));
+    }
+  }
+  // Data after the end of image (phones append some) is not truncation.
+  WriteTextFile(cut, bytes + "trailing data");
+  EXPECT_NO_THROW(CheckJpegComplete(cut));
+  // Not a JPEG: left to the decoder.
+  WriteTextFile(cut, "not an image");
+  EXPECT_NO_THROW(CheckJpegComplete(cut));
+  EXPECT_THROW(CheckJpegComplete(dir.File("absent.jpg")), IoError);
+}
+
 TEST(CameraFromExifTest, FocalLengthIn35mmMatchesTheLongSide) {
   ExifInfo exif;
   exif.width = 4000;

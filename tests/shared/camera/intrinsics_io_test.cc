@@ -171,6 +171,16 @@ TEST(IntrinsicsIoTest, MalformedFieldsNameTheField) {
        "]\n" +
            distortion,
        "camera_matrix", "non-finite"},
+      // Found by intrinsics_fuzzer: rows x cols overflowed an int, and OpenCV
+      // allocates what they say before reading the data.
+      {"image_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+       "   rows: 2\n   cols: 2147483647\n   dt: d\n   data: [ 1., 0. ]\n" +
+           distortion,
+       "camera_matrix", "whole numbers from 0 to 16"},
+      {"image_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+       "   rows: -3\n   cols: 3\n   dt: d\n   data: [ 1., 0. ]\n" +
+           distortion,
+       "camera_matrix", "whole numbers from 0 to 16"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const std::string path = dir.File("case" + std::to_string(i) + ".yml");
@@ -202,6 +212,20 @@ TEST(IntrinsicsIoTest, MalformedYamlNamesTheFile) {
   const std::string empty = dir.File("empty.yml");
   WriteTextFile(empty, "");
   ExpectInputError(empty, "");
+  // Found by intrinsics_fuzzer: OpenCV 4.6's XML parser crashed (a null
+  // pointer) on a NUL byte in the declaration; the reader refuses NUL bytes.
+  const std::string nul = dir.File("nul.xml");
+  WriteTextFile(nul, std::string("<?xml ver=\0\xff\0\0\0\x04", 16));
+  ExpectInputError(nul, "", "NUL byte");
+  WriteTextFile(nul, std::string("%YAML:1.0\n---\nimage_width: 6\0"
+                                 "40\n",
+                                 32));
+  try {
+    ReadIntrinsics(nul);
+    ADD_FAILURE() << "accepted a NUL byte";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3);
+  }
 }
 
 TEST(IntrinsicsIoTest, WriteRefusesUnknownExtensionAndBadCamera) {

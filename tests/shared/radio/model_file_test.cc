@@ -55,6 +55,10 @@ TEST(RadioModelFile, RefusesBadFilesNamingTheField) {
   const std::string head = R"({"format": "bimodal-radio-model", "version": 1, )";
   using testing::ExpectInputError;
   ExpectInputError([&] { ParseRadioModel("{", "m.json"); }, "m.json", 0, "", "not valid JSON");
+  // Found by fuzzing: a number beyond a double's range is nlohmann's
+  // out_of_range, not a parse_error, and escaped as an internal error.
+  ExpectInputError([&] { ParseRadioModel(head + R"("version": 3.3e33333})", "m.json"); }, "m.json",
+                   0, "", "not valid JSON");
   ExpectInputError([&] { ParseRadioModel(head + R"("model": "okumura"})", "m.json"); }, "m.json", 0,
                    "model", "unknown model");
   ExpectInputError([&] { ParseRadioModel(R"({"format": "x", "version": 1})", "m.json"); }, "m.json",

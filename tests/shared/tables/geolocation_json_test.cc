@@ -134,6 +134,17 @@ TEST(GeolocationJson, MalformedJsonNamesLineAndByte) {
   }
 }
 
+TEST(GeolocationJson, ANumberBeyondADoubleIsMalformed) {
+  // Found by fuzzing: nlohmann throws out_of_range, not parse_error, for it.
+  try {
+    ParseGeolocationRequest(R"({"cellTowers": [{"signalStrength": -7e99999}]})", "big.json");
+    FAIL() << "no InputError";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.file(), "big.json");
+    EXPECT_NE(error.message().find("malformed JSON"), std::string::npos) << error.what();
+  }
+}
+
 TEST(GeolocationJson, WrongTypesAndValuesNameTheJsonPath) {
   const auto parse = [](const std::string& text) {
     return ParseGeolocationRequest(text, "q.json", CellIdForm::kShort);
