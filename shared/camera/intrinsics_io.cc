@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -246,6 +247,14 @@ Camera ReadIntrinsics(const std::string& path) {
     return ReadCamera(storage, path);
   } catch (const cv::Exception& e) {
     ThrowParseError(path, e);
+  } catch (const InputError&) {
+    throw;
+  } catch (const IoError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets std::length_error out of some broken YAML
+    // (found by intrinsics_fuzzer): still a file it cannot read.
+    throw InputError(path, 0, "", std::string("OpenCV cannot read it: ") + e.what());
   }
 }
 

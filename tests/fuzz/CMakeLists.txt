@@ -8,7 +8,8 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "BIMODAL_BUILD_FUZZERS needs clang (libFuzzer); use the asan preset")
 endif()
 
-add_library(bimodal_fuzz_support fuzz_support.cc)
+# An object library, so that its LLVMFuzzerInitialize is in every target.
+add_library(bimodal_fuzz_support OBJECT fuzz_support.cc)
 target_include_directories(bimodal_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(bimodal_fuzz_support PUBLIC bimodal::util PRIVATE bimodal_warnings)
 

@@ -7,11 +7,6 @@
 #include "shared/tables/csv.h"
 #include "tests/fuzz/fuzz_support.h"
 
-extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
-  bimodal::fuzz::QuietLogs();
-  return 0;
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace bimodal;  // NOLINT(google-build-using-namespace)
   fuzz::AcceptOrRefuse([&] { ParseCells(ParseCsv(fuzz::AsText(data, size), "cells.csv")); });

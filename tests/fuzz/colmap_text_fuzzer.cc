@@ -11,11 +11,6 @@
 #include "shared/map/colmap_io.h"
 #include "tests/fuzz/fuzz_support.h"
 
-extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
-  bimodal::fuzz::QuietLogs();
-  return 0;
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace bimodal;  // NOLINT(google-build-using-namespace)
   std::string_view rest = fuzz::AsText(data, size);

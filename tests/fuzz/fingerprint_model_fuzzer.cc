@@ -10,11 +10,6 @@
 #include "localizer/fingerprint.h"
 #include "tests/fuzz/fuzz_support.h"
 
-extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
-  bimodal::fuzz::QuietLogs();
-  return 0;
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace bimodal;  // NOLINT(google-build-using-namespace)
   std::optional<FingerprintModel> model;

@@ -38,7 +38,7 @@ const std::string& ScratchFolder() {
 }
 
 std::string ScratchFile(const std::string& name, std::string_view bytes) {
-  const std::string path = ScratchFolder() + "/" + name;
+  std::string path = ScratchFolder() + "/" + name;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (!out.flush()) Fail("cannot write the scratch file " + path);
@@ -61,11 +61,14 @@ std::string_view WithoutChecksumTrailer(std::string_view file) {
   return file.substr(0, file.size() - kTrailerSize);
 }
 
-void QuietLogs() { SetLogLevel(LogLevel::kSilent); }
-
 void Fail(const std::string& what) {
   std::fprintf(stderr, "fuzz invariant broken: %s\n", what.c_str());
   std::abort();
 }
 
 }  // namespace bimodal::fuzz
+
+extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
+  bimodal::SetLogLevel(bimodal::LogLevel::kSilent);
+  return 0;
+}

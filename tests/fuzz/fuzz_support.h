@@ -3,6 +3,9 @@
 // commands report with exit code 3 or 4. Anything else is a finding: another
 // exception (it escapes the target, std::terminate aborts and libFuzzer saves
 // the input), a crash, a sanitizer report, a hang or a runaway allocation.
+// fuzz_support.cc also defines every target's LLVMFuzzerInitialize: it
+// silences the project's log, so that warnings about accepted input do not
+// slow the fuzzer down.
 #pragma once
 
 #include <cstddef>
@@ -45,10 +48,6 @@ std::string ScratchFile(const std::string& name, std::string_view bytes);
 std::string WithChecksumTrailer(std::string_view body);
 // The body of a file with such a trailer (for seeds), or all of it when it has none.
 std::string_view WithoutChecksumTrailer(std::string_view file);
-
-// Silences the project's log, so that warnings about accepted input do not
-// slow the fuzzer down; call from LLVMFuzzerInitialize.
-void QuietLogs();
 
 // Aborts with `what` on stderr: an invariant of an accepted input is broken
 // (e.g. a map that does not survive its own round trip).

@@ -8,11 +8,6 @@
 #include "shared/camera/intrinsics_io.h"
 #include "tests/fuzz/fuzz_support.h"
 
-extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
-  bimodal::fuzz::QuietLogs();
-  return 0;
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace bimodal;  // NOLINT(google-build-using-namespace)
   const std::string path = fuzz::ScratchFile("intrinsics", fuzz::AsText(data, size));

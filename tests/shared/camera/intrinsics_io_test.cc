@@ -12,6 +12,7 @@
 #include "shared/util/file.h"
 #include "tests/helpers/expect_camera.h"
 #include "tests/helpers/temp_dir.h"
+#include "tests/helpers/test_data.h"
 
 namespace bimodal {
 namespace {
@@ -226,6 +227,20 @@ TEST(IntrinsicsIoTest, MalformedYamlNamesTheFile) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 3);
   }
+}
+
+// The inputs intrinsics_fuzzer found (crashes, overflows, escaping
+// exceptions), kept in tests/fuzz/regressions: each is refused as input.
+TEST(IntrinsicsIoTest, FuzzFindingsAreRefused) {
+  const std::filesystem::path folder =
+      std::filesystem::path(testing::SourceRoot()) / "tests/fuzz/regressions/intrinsics";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_THROW(ReadIntrinsics(entry.path().string()), InputError);
+    ++files;
+  }
+  EXPECT_GE(files, 5);
 }
 
 TEST(IntrinsicsIoTest, WriteRefusesUnknownExtensionAndBadCamera) {
