@@ -279,24 +279,29 @@ int RunRadio(RadioCommand& c) {
   for (RadioMethod method : methods) {
     estimators.push_back(MakeAnyRadioEstimator(method, c.options, fingerprint));
   }
-  std::ostringstream out;
-  Progress progress("reports placed", inputs.reports.size());
+  // Each result is written as it is made (a million-row report file gives
+  // some 100 MB of JSON Lines): to stdout, or to a temporary file renamed
+  // onto --output at the end, so a failed run keeps an existing output.
   size_t placed = 0;
-  for (const Report& report : inputs.reports) {
-    const RadioObservation observation = setup.Observe(report);
-    std::vector<RadioFix> fixes;
-    for (const auto& estimator : estimators) {
-      fixes.push_back(estimator->Estimate(observation, setup.context()));
+  const auto place_all = [&](std::ostream& out) {
+    Progress progress("reports placed", inputs.reports.size());
+    for (const Report& report : inputs.reports) {
+      const RadioObservation observation = setup.Observe(report);
+      std::vector<RadioFix> fixes;
+      for (const auto& estimator : estimators) {
+        fixes.push_back(estimator->Estimate(observation, setup.context()));
+      }
+      if (fixes.front().status != RadioStatus::kFailed) ++placed;
+      const nlohmann::ordered_json json =
+          RadioResultJson(report, observation, fixes, setup.frame());
+      out << (c.inputs.request_path.empty() ? json.dump() : json.dump(2)) << "\n";
+      progress.Advance();
     }
-    if (fixes.front().status != RadioStatus::kFailed) ++placed;
-    const nlohmann::ordered_json json = RadioResultJson(report, observation, fixes, setup.frame());
-    out << (c.inputs.request_path.empty() ? json.dump() : json.dump(2)) << "\n";
-    progress.Advance();
-  }
+  };
   if (c.output.empty()) {
-    std::cout << out.str();
+    place_all(std::cout);
   } else {
-    WriteFileAtomically(c.output, out.str());
+    WriteStreamAtomically(c.output, place_all);
   }
   LogInfo() << placed << " of " << inputs.reports.size() << " reports placed by "
             << RadioMethodName(methods.front());

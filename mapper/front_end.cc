@@ -1,8 +1,11 @@
 #include "mapper/front_end.h"
 
 #include <algorithm>
+#include <functional>
 #include <map>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -24,18 +27,66 @@ struct FrameFeatures {
   std::vector<uint8_t> signature;
 };
 
+// The frames' features, read from the source as the key-frame rule asks for
+// them and released once it cannot ask again: what is held is the key
+// frames and the frames from the last key frame to the furthest one looked
+// at (with a finite patience, a few dozen), so a long video streams.
+class FrameWindow {
+ public:
+  // `read(&frame)` reads the next frame's features; false at the end.
+  explicit FrameWindow(std::function<bool(FrameFeatures*)> read) : read_(std::move(read)) {}
+
+  // Whether frame `index` exists, reading up to it.
+  bool Has(int index) {
+    while (!ended_ && read_count_ <= index) {
+      FrameFeatures frame;
+      if (!read_(&frame)) {
+        ended_ = true;
+        break;
+      }
+      held_.emplace(read_count_++, std::move(frame));
+      max_held_ = std::max(max_held_, held_.size());
+    }
+    return index < read_count_;
+  }
+  const FrameFeatures& At(int index) const {
+    const auto it = held_.find(index);
+    if (it == held_.end()) throw std::logic_error("frame " + std::to_string(index) + " released");
+    return it->second;
+  }
+  FrameFeatures Take(int index) {
+    FrameFeatures frame = std::move(held_.at(index));
+    held_.erase(index);
+    return frame;
+  }
+  // Releases the frames before `index` that are not key frames.
+  void ReleaseBefore(int index, const std::set<int>& keep) {
+    for (auto it = held_.begin(); it != held_.end() && it->first < index;) {
+      it = keep.count(it->first) != 0 ? std::next(it) : held_.erase(it);
+    }
+  }
+  int read_count() const { return read_count_; }
+  int max_held() const { return static_cast<int>(max_held_); }
+
+ private:
+  std::function<bool(FrameFeatures*)> read_;
+  std::map<int, FrameFeatures> held_;
+  int read_count_ = 0;
+  bool ended_ = false;
+  size_t max_held_ = 0;
+};
+
 class PairMatcher {
  public:
-  PairMatcher(const std::vector<FrameFeatures>& frames, const Camera* camera,
-              const FrontEndOptions& options)
+  PairMatcher(const FrameWindow& frames, const Camera* camera, const FrontEndOptions& options)
       : frames_(frames), camera_(camera), options_(options) {}
 
   const VerifiedMatches& Verified(int a, int b) {
     const auto key = std::make_pair(std::min(a, b), std::max(a, b));
     auto it = cache_.find(key);
     if (it == cache_.end()) {
-      const Features& first = frames_[static_cast<size_t>(key.first)].features;
-      const Features& second = frames_[static_cast<size_t>(key.second)].features;
+      const Features& first = frames_.At(key.first).features;
+      const Features& second = frames_.At(key.second).features;
       const std::vector<FeatureMatch> matches =
           MatchDescriptors(first.descriptors, second.descriptors, options_.matching);
       it = cache_
@@ -49,9 +100,21 @@ class PairMatcher {
     const VerifiedMatches& verified = Verified(a, b);
     return verified.linked() ? static_cast<int>(verified.inliers.size()) : 0;
   }
+  // Forgets the pairs the key-frame rule will not ask for again, now that
+  // `last` is the last key frame and `before` the one before it (`last`
+  // when a segment starts): it asks for (last, x) and (before, x), x > last.
+  // Pairs of two key frames are kept for the matching that follows.
+  void Release(int last, int before, const std::set<int>& keys) {
+    for (auto it = cache_.begin(); it != cache_.end();) {
+      const auto [a, b] = it->first;
+      const bool needed =
+          (keys.count(a) != 0 && keys.count(b) != 0) || (b > last && (a == last || a == before));
+      it = needed ? std::next(it) : cache_.erase(it);
+    }
+  }
 
  private:
-  const std::vector<FrameFeatures>& frames_;
+  const FrameWindow& frames_;
   const Camera* camera_;
   const FrontEndOptions& options_;
   std::map<std::pair<int, int>, VerifiedMatches> cache_;
@@ -101,38 +164,63 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
   std::vector<FrameStamp> stamps;
   std::vector<std::optional<Geotag>> exif_geotags;
 
-  Timer timer;
-  std::vector<FrameFeatures> frames;
+  const Timer timer;
+  double seconds_reading = 0;
   const int cells = options.features.grid_rows * options.features.grid_cols;
-  {
-    Progress progress("features", static_cast<size_t>(std::max(0, source.ExpectedFrames())));
+  Progress progress("frames read", static_cast<size_t>(std::max(0, source.ExpectedFrames())));
+  FrameWindow frames([&](FrameFeatures* f) {
+    const Timer read_timer;
     Frame frame;
-    while (source.Next(&frame)) {
-      if (frame.index == 0) result.camera = ChooseCamera(file_camera, frame);
-      const Camera& camera = result.camera;
-      if (frame.image.cols != camera.width || frame.image.rows != camera.height) {
-        throw InputError(file_camera ? options.intrinsics_path : frame.name, 0, "image_width",
-                         "intrinsics are for " + std::to_string(camera.width) + "x" +
-                             std::to_string(camera.height) + ", but " + frame.name + " is " +
-                             std::to_string(frame.image.cols) + "x" +
-                             std::to_string(frame.image.rows));
-      }
-      FrameFeatures f;
-      f.features = ExtractGridSift(frame.image, options.features);
-      f.signature = ComputeSignature(f.features, cells, options.signature);
-      result.frame_names.push_back(frame.name);
-      stamps.push_back({frame.index, frame.name, frame.time_s, source.is_video()});
-      if (!geotag_table && !frame.path.empty()) exif_geotags.push_back(ExifGeotag(frame.path));
-      result.features_per_frame.push_back(static_cast<int>(f.features.keypoints.size()));
-      frames.push_back(std::move(f));
-      progress.Advance();
+    if (!source.Next(&frame)) return false;
+    if (frame.index == 0) result.camera = ChooseCamera(file_camera, frame);
+    const Camera& camera = result.camera;
+    if (frame.image.cols != camera.width || frame.image.rows != camera.height) {
+      throw InputError(file_camera ? options.intrinsics_path : frame.name, 0, "image_width",
+                       "intrinsics are for " + std::to_string(camera.width) + "x" +
+                           std::to_string(camera.height) + ", but " + frame.name + " is " +
+                           std::to_string(frame.image.cols) + "x" +
+                           std::to_string(frame.image.rows));
     }
-  }
-  result.seconds_features = timer.ElapsedSeconds();
-  const int n = static_cast<int>(frames.size());
-  LogInfo() << "features of " << n << " frames in " << result.seconds_features << " s; camera from "
-            << IntrinsicsSourceName(result.camera.source);
+    f->features = ExtractGridSift(frame.image, options.features);
+    f->signature = ComputeSignature(f->features, cells, options.signature);
+    result.frame_names.push_back(frame.name);
+    stamps.push_back({frame.index, frame.name, frame.time_s, source.is_video()});
+    if (!geotag_table && !frame.path.empty()) exif_geotags.push_back(ExifGeotag(frame.path));
+    result.features_per_frame.push_back(static_cast<int>(f->features.keypoints.size()));
+    progress.Advance();
+    seconds_reading += read_timer.ElapsedSeconds();
+    return true;
+  });
+  frames.Has(0);  // the first frame decides the camera, and whether it is calibrated
   result.calibrated = result.camera.source != IntrinsicsSource::kDefault;
+
+  // Key frames as the frames arrive; once one is chosen, the frames before
+  // it (but the key frames) and their pairs are not asked for again.
+  PairMatcher matcher(frames, result.calibrated ? &result.camera : nullptr, options);
+  std::set<int> key_set;
+  int previous_key = -1;
+  result.key_frames = SelectKeyFrames(
+      [&](int frame) { return frames.Has(frame); },
+      [&](int a, int b) { return matcher.Shared(a, b); }, options.key_frames,
+      [&](const KeyFrameChoice& key) {
+        key_set.insert(key.frame);
+        frames.ReleaseBefore(key.frame, key_set);
+        matcher.Release(key.frame, key.new_segment || previous_key < 0 ? key.frame : previous_key,
+                        key_set);
+        previous_key = key.frame;
+        LogInfo() << "key frame " << key.frame << " ("
+                  << result.frame_names[static_cast<size_t>(key.frame)] << "): " << key.reason;
+      });
+  progress.Finish();
+  const int n = frames.read_count();
+  frames.ReleaseBefore(n, key_set);
+  matcher.Release(n, n, key_set);
+  result.max_frames_held = frames.max_held();
+  result.seconds_features = seconds_reading;
+  result.seconds_key_frames = timer.ElapsedSeconds() - seconds_reading;
+  LogInfo() << n << " frames read, features in " << result.seconds_features << " s, camera from "
+            << IntrinsicsSourceName(result.camera.source) << "; at most " << result.max_frames_held
+            << " frames' features held";
   if (geotag_table) {
     result.geotags = GeotagFrames(*geotag_table, stamps);
     result.geotag_source = options.geotags_path;
@@ -144,19 +232,6 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     result.geotags.assign(static_cast<size_t>(n), std::nullopt);
   }
 
-  PairMatcher matcher(frames, result.calibrated ? &result.camera : nullptr, options);
-  const Timer key_timer;
-  {
-    Progress progress("key frames (frames passed)", static_cast<size_t>(n));
-    result.key_frames = SelectKeyFrames(
-        n, [&](int a, int b) { return matcher.Shared(a, b); }, options.key_frames,
-        [&](const KeyFrameChoice& key) {
-          progress.Advance(static_cast<size_t>(key.frame + 1) - progress.done());
-          LogInfo() << "key frame " << key.frame << " ("
-                    << result.frame_names[static_cast<size_t>(key.frame)] << "): " << key.reason;
-        });
-  }
-  result.seconds_key_frames = key_timer.ElapsedSeconds();
   result.key_of_frame.assign(static_cast<size_t>(n), 0);
   for (size_t k = 0; k < result.key_frames.size(); ++k) {
     const int from = result.key_frames[k].frame;
@@ -178,9 +253,8 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     pair.key1 = key.first;
     pair.key2 = key.second;
     pair.kind = kind;
-    pair.signature_distance =
-        SignatureDistance(frames[static_cast<size_t>(frame_of(key.first))].signature,
-                          frames[static_cast<size_t>(frame_of(key.second))].signature);
+    pair.signature_distance = SignatureDistance(frames.At(frame_of(key.first)).signature,
+                                                frames.At(frame_of(key.second)).signature);
     const VerifiedMatches& verified = matcher.Verified(frame_of(key.first), frame_of(key.second));
     pair.matches = verified.candidates;
     pair.inliers = static_cast<int>(verified.inliers.size());
@@ -189,7 +263,7 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     if (verified.linked()) pair.inlier_matches = verified.inliers;
     result.pairs.push_back(pair);
   };
-  Progress progress("key-frame pairs", static_cast<size_t>(keys));
+  Progress pair_progress("key-frame pairs", static_cast<size_t>(keys));
   for (int a = 0; a < keys; ++a) {
     for (int b = a + 1; b <= std::min(keys - 1, a + options.sequential_neighbours); ++b) {
       add_pair(a, b, "sequential");
@@ -197,22 +271,21 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     std::vector<std::pair<int, int>> ranked;  // (distance, key)
     for (int b = 0; b < keys; ++b) {
       if (std::abs(b - a) <= options.sequential_neighbours) continue;
-      ranked.emplace_back(SignatureDistance(frames[static_cast<size_t>(frame_of(a))].signature,
-                                            frames[static_cast<size_t>(frame_of(b))].signature),
-                          b);
+      ranked.emplace_back(
+          SignatureDistance(frames.At(frame_of(a)).signature, frames.At(frame_of(b)).signature), b);
     }
     std::sort(ranked.begin(), ranked.end());
     for (size_t r = 0; r < ranked.size() && r < static_cast<size_t>(options.loop_candidates); ++r) {
       add_pair(a, ranked[r].second, "loop");
     }
-    progress.Advance();
+    pair_progress.Advance();
   }
   std::sort(result.pairs.begin(), result.pairs.end(), [](const auto& x, const auto& y) {
     return std::make_pair(x.key1, x.key2) < std::make_pair(y.key1, y.key2);
   });
   result.seconds_matching = match_timer.ElapsedSeconds();
   for (const KeyFrameChoice& key : result.key_frames) {
-    FrameFeatures& frame = frames[static_cast<size_t>(key.frame)];
+    FrameFeatures frame = frames.Take(key.frame);
     result.key_features.push_back(std::move(frame.features));
     result.key_signatures.push_back(std::move(frame.signature));
   }
@@ -261,6 +334,7 @@ std::string FrontEndToJson(const FrontEndResult& result) {
   }
   out["key_frames"] = key_frames;
   out["key_of_frame"] = result.key_of_frame;
+  out["max_frames_held"] = result.max_frames_held;
   json pairs = json::array();
   int linked = 0;
   for (const KeyFramePair& pair : result.pairs) {

@@ -3,9 +3,13 @@
 // -> matches between key frames, sequential neighbours and loop candidates
 // found by signature, each geometrically verified. Ready for reconstruction.
 //
-// Memory: the features of every frame are kept while key frames are chosen
-// (about 0.5 MB per frame at the default 4096), not the images; the result
-// keeps the key frames' only.
+// Memory: the frames stream. Each frame's features (about 0.15 MB at
+// 320 x 240, 0.5 MB at the default 4096 features) are read as the key-frame
+// rule asks and released once it cannot ask again: the key frames' and the
+// frames from the last key frame to the furthest looked at are held (with
+// the default patience of 30, a few dozen; with patience 0 the rule looks
+// to the end of the sequence, and the whole of it is held). No image is
+// kept; the result keeps the key frames' features only.
 #pragma once
 
 #include <cstdint>
@@ -66,6 +70,7 @@ struct FrontEndResult {
   std::vector<KeyFrameChoice> key_frames;
   std::vector<int> key_of_frame;  // per frame: the key frame (index) it follows
   std::vector<KeyFramePair> pairs;
+  int max_frames_held = 0;  // most frames' features held at once (streaming)
   // Per key frame, for the back end (not in the JSON).
   std::vector<Features> key_features;
   std::vector<std::vector<uint8_t>> key_signatures;

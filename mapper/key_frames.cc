@@ -16,19 +16,27 @@ void KeyFrameOptions::Check() const {
 std::vector<KeyFrameChoice> SelectKeyFrames(
     int num_frames, const std::function<int(int, int)>& shared, const KeyFrameOptions& options,
     const std::function<void(const KeyFrameChoice&)>& on_key_frame) {
+  return SelectKeyFrames([num_frames](int frame) { return frame < num_frames; }, shared, options,
+                         on_key_frame);
+}
+
+std::vector<KeyFrameChoice> SelectKeyFrames(
+    const std::function<bool(int)>& has_frame, const std::function<int(int, int)>& shared,
+    const KeyFrameOptions& options,
+    const std::function<void(const KeyFrameChoice&)>& on_key_frame) {
   options.Check();
   std::vector<KeyFrameChoice> keys;
-  if (num_frames <= 0) return keys;
+  if (!has_frame(0)) return keys;
   keys.push_back({0, -1, -1, false, "first frame"});
   if (on_key_frame) on_key_frame(keys.back());
   if (options.every_frame) {
-    for (int frame = 1; frame < num_frames; ++frame) {
+    for (int frame = 1; has_frame(frame); ++frame) {
       keys.push_back({frame, -1, -1, false, "every frame is a key frame (every_frame)"});
       if (on_key_frame) on_key_frame(keys.back());
     }
     return keys;
   }
-  while (keys.back().frame + 1 < num_frames) {
+  while (has_frame(keys.back().frame + 1)) {
     const int last = keys.back().frame;
     // A segment starts afresh: its first key frame has none before it.
     const int before =
@@ -37,8 +45,8 @@ std::vector<KeyFrameChoice> SelectKeyFrames(
     best.frame = -1;
     int failures = 0;
     int first_last = -1, first_before = -1;  // counts of frame last + 1
-    int stopped_at = num_frames;
-    for (int frame = last + 1; frame < num_frames; ++frame) {
+    int stopped_at = -1;  // after the last frame checked; -1: none stopped the search
+    for (int frame = last + 1; has_frame(frame); ++frame) {
       const int with_last = shared(last, frame);
       const int with_before = before >= 0 ? shared(before, frame) : -1;
       if (frame == last + 1) first_last = with_last, first_before = with_before;
@@ -71,16 +79,16 @@ std::vector<KeyFrameChoice> SelectKeyFrames(
                                        " (N = " + std::to_string(options.min_shared_before) + ")"
                                  : "");
     } else {
-      best.reason =
-          "furthest frame sharing >= " + std::to_string(options.min_shared_last) +
-          " points with key frame " + std::to_string(last) + " (" +
-          std::to_string(best.shared_last) + ")" +
-          (before >= 0
-               ? " and >= " + std::to_string(options.min_shared_before) + " with key frame " +
-                     std::to_string(before) + " (" + std::to_string(best.shared_before) + ")"
-               : "") +
-          (stopped_at < num_frames ? "; frames up to " + std::to_string(stopped_at - 1) + " checked"
-                                   : "; checked to the last frame");
+      best.reason = "furthest frame sharing >= " + std::to_string(options.min_shared_last) +
+                    " points with key frame " + std::to_string(last) + " (" +
+                    std::to_string(best.shared_last) + ")" +
+                    (before >= 0 ? " and >= " + std::to_string(options.min_shared_before) +
+                                       " with key frame " + std::to_string(before) + " (" +
+                                       std::to_string(best.shared_before) + ")"
+                                 : "") +
+                    (stopped_at >= 0 && has_frame(stopped_at)
+                         ? "; frames up to " + std::to_string(stopped_at - 1) + " checked"
+                         : "; checked to the last frame");
     }
     keys.push_back(best);
     if (on_key_frame) on_key_frame(keys.back());

@@ -47,11 +47,20 @@ struct KeyFrameChoice {
   std::string reason;  // why this frame, for the log
 };
 
-// Key frames of frames 0 .. num_frames - 1, in order. `shared(a, b)` counts
-// the points frames a < b share; it is called only for pairs the rule needs
-// (each frame after a key frame against the last two key frames).
+// Key frames of the frames 0, 1, ... for which `has_frame` is true (it must
+// be true for a prefix: a stream read as the rule asks, its length unknown
+// until its end), in order. `shared(a, b)` counts the points frames a < b
+// share; it is called only for pairs the rule needs: each frame after the
+// last key frame against it and the key frame before it, so no frame before
+// the last key frame is asked for again, except key frames (streaming).
 // `on_key_frame`, when given, hears of each key frame as it is chosen (for
-// progress and the log).
+// progress, the log, and releasing what the rule will not ask for again).
+std::vector<KeyFrameChoice> SelectKeyFrames(
+    const std::function<bool(int)>& has_frame, const std::function<int(int, int)>& shared,
+    const KeyFrameOptions& options,
+    const std::function<void(const KeyFrameChoice&)>& on_key_frame = nullptr);
+
+// The same for frames 0 .. num_frames - 1.
 std::vector<KeyFrameChoice> SelectKeyFrames(
     int num_frames, const std::function<int(int, int)>& shared, const KeyFrameOptions& options,
     const std::function<void(const KeyFrameChoice&)>& on_key_frame = nullptr);

@@ -3,6 +3,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <limits>
+#include <stdexcept>
 #include <system_error>
 #include <utility>
 
@@ -176,7 +179,9 @@ std::string JoinNames(const std::vector<std::string>& names) {
   return joined;
 }
 
-CsvTable ParseCsv(std::string_view text, const std::string& name) {
+void ParseCsvInBatches(std::string_view text, const std::string& name, size_t batch_rows,
+                       const std::function<void(CsvTable&)>& on_batch) {
+  if (batch_rows == 0) throw std::invalid_argument("ParseCsvInBatches: batch_rows must be >= 1");
   CsvTable table;
   table.name_ = name;
   CsvReader reader(text, name);
@@ -187,12 +192,15 @@ CsvTable ParseCsv(std::string_view text, const std::string& name) {
   reader.ReadRecord(&table.header_, {});
   for (std::string& column : table.header_) column = std::string(Trim(column));
   CheckHeader(table.header_, name, table.header_line_);
+  const std::vector<std::string> header = table.header_;
+  const int64_t header_line = table.header_line_;
 
-  const size_t num_columns = table.header_.size();
+  const size_t num_columns = header.size();
   std::vector<std::string> fields;
+  bool delivered = false;  // a header-only file still gives one (empty) batch
   while (reader.SkipToRecord(/*skip_comments=*/false)) {
     const int64_t line = reader.line();
-    reader.ReadRecord(&fields, table.header_);
+    reader.ReadRecord(&fields, header);
     if (fields.size() != num_columns) {
       throw InputError(name, line, "",
                        "row has " + std::to_string(fields.size()) + " fields, header has " +
@@ -200,11 +208,33 @@ CsvTable ParseCsv(std::string_view text, const std::string& name) {
     }
     table.lines_.push_back(line);
     for (std::string& field : fields) table.cells_.push_back(std::move(field));
+    if (table.num_rows() == batch_rows) {
+      on_batch(table);
+      delivered = true;
+      // Whatever the callback moved, the next batch starts afresh.
+      table.name_ = name;
+      table.header_ = header;
+      table.header_line_ = header_line;
+      table.lines_.clear();
+      table.cells_.clear();
+    }
   }
-  return table;
+  if (!delivered || table.num_rows() > 0) on_batch(table);
+}
+
+CsvTable ParseCsv(std::string_view text, const std::string& name) {
+  CsvTable whole;
+  ParseCsvInBatches(text, name, std::numeric_limits<size_t>::max(),
+                    [&](CsvTable& table) { whole = std::move(table); });
+  return whole;
 }
 
 CsvTable ReadCsvFile(const std::string& path) { return ParseCsv(ReadFileToString(path), path); }
+
+void ReadCsvFileInBatches(const std::string& path, size_t batch_rows,
+                          const std::function<void(CsvTable&)>& on_batch) {
+  ParseCsvInBatches(ReadFileToString(path), path, batch_rows, on_batch);
+}
 
 int CsvTable::ColumnIndex(std::string_view column) const {
   for (size_t i = 0; i < header_.size(); ++i) {

@@ -18,6 +18,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <limits>
 #include <optional>
@@ -95,7 +96,8 @@ class CsvTable {
   [[noreturn]] void FailHeader(std::string_view column, const std::string& message) const;
 
  private:
-  friend CsvTable ParseCsv(std::string_view text, const std::string& name);
+  friend void ParseCsvInBatches(std::string_view text, const std::string& name, size_t batch_rows,
+                                const std::function<void(CsvTable&)>& on_batch);
 
   std::string_view Required(size_t row, std::string_view column) const;
   std::string MissingColumnMessage(std::string_view column) const;
@@ -111,6 +113,16 @@ class CsvTable {
 CsvTable ParseCsv(std::string_view text, const std::string& name);
 // Reads and parses a file; IoError when it cannot be read, InputError when refused.
 CsvTable ReadCsvFile(const std::string& path);
+
+// The same in batches of at most `batch_rows` rows (>= 1), in file order:
+// each a table with the file's header and its rows' own line numbers, handed
+// to `on_batch` (which may move from it) before the next is parsed, so that a
+// large file's cells are never all held at once (its text is). A file with a
+// header only gives one empty batch, so that readers check their columns.
+void ParseCsvInBatches(std::string_view text, const std::string& name, size_t batch_rows,
+                       const std::function<void(CsvTable&)>& on_batch);
+void ReadCsvFileInBatches(const std::string& path, size_t batch_rows,
+                          const std::function<void(CsvTable&)>& on_batch);
 
 // "a, b, c": for messages that list what was expected.
 std::string JoinNames(const std::vector<std::string>& names);

@@ -57,7 +57,10 @@ struct ReportsStats {
 };
 
 // Reports in order of first appearance. Throws InputError; IoError if unreadable.
-// `stats`, when given, receives what was dropped.
+// `stats`, when given, receives what was dropped. The file is parsed in
+// batches of rows (ReadCsvFileInBatches): its text and the reports are held,
+// never a table of all its cells. Since rows of one report need not be
+// adjacent, the reports cannot be handed on before the file's end.
 std::vector<Report> ReadReportsFile(const std::string& path, const ReportsOptions& options = {},
                                     ReportsStats* stats = nullptr);
 std::vector<Report> ParseReports(const CsvTable& table, const ReportsOptions& options = {},

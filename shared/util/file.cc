@@ -65,10 +65,17 @@ void CheckOutputFolder(const std::string& path) {
 }
 
 void WriteFileAtomically(const std::string& path, std::string_view contents) {
+  WriteStreamAtomically(path, [&](std::ostream& out) {
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+  });
+}
+
+void WriteStreamAtomically(const std::string& path,
+                           const std::function<void(std::ostream& out)>& write) {
   WriteFileAtomicallyWith(path, [&](const std::string& temporary) {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) throw IoError(temporary, "cannot open for writing: " + ErrnoText());
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    write(out);
     out.flush();
     if (!out) throw IoError(temporary, "write failed: " + ErrnoText());
   });

@@ -19,6 +19,12 @@ std::string ReadFileToString(const std::string& path);
 // Throws IoError and leaves any existing `path` untouched on failure.
 void WriteFileAtomically(const std::string& path, std::string_view contents);
 
+// The same for contents written as they are made (results of a long run,
+// not held in memory): `write(out)` writes to a temporary file, renamed onto
+// `path` when it returns; if it throws, `path` is kept.
+void WriteStreamAtomically(const std::string& path,
+                           const std::function<void(std::ostream& out)>& write);
+
 // Calls `write(temporary_path)` to let a library (e.g. PCL) write a file by
 // name, then renames the temporary file onto `path`. If `write` throws or the
 // file is missing afterwards, the temporary file is removed and `path` is kept.

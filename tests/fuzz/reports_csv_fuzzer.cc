@@ -1,9 +1,14 @@
 // Fuzz target (issue 12): the measurement reports, ParseCsv then ParseReports, with
-// each policy for a cell heard twice in one report.
+// each policy for a cell heard twice in one report; and ParseCsvInBatches
+// (how report files are read) in batches of two rows, which must accept and
+// refuse exactly what ParseCsv does and give the same rows and lines.
 // Contract: tests/fuzz/fuzz_support.h.
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "shared/tables/csv.h"
 #include "shared/tables/reports.h"
@@ -11,9 +16,28 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace bimodal;  // NOLINT(google-build-using-namespace)
+  const std::string_view text = fuzz::AsText(data, size);
   std::optional<CsvTable> table;
-  if (!fuzz::AcceptOrRefuse([&] { table = ParseCsv(fuzz::AsText(data, size), "reports.csv"); })) {
-    return 0;
+  const bool accepted = fuzz::AcceptOrRefuse([&] { table = ParseCsv(text, "reports.csv"); });
+  std::vector<int64_t> batch_lines;
+  std::vector<std::string> batch_first_fields;
+  const bool batches_accepted = fuzz::AcceptOrRefuse([&] {
+    ParseCsvInBatches(text, "reports.csv", 2, [&](CsvTable& batch) {
+      if (batch.num_rows() > 2) fuzz::Fail("a batch of more than two rows");
+      for (size_t row = 0; row < batch.num_rows(); ++row) {
+        batch_lines.push_back(batch.line(row));
+        batch_first_fields.emplace_back(batch.Text(row, batch.header().front()));
+      }
+    });
+  });
+  if (accepted != batches_accepted) fuzz::Fail("ParseCsvInBatches and ParseCsv disagree");
+  if (!accepted) return 0;
+  if (batch_lines.size() != table->num_rows()) fuzz::Fail("batches lost or added rows");
+  for (size_t row = 0; row < table->num_rows(); ++row) {
+    if (batch_lines[row] != table->line(row) ||
+        batch_first_fields[row] != table->Text(row, table->header().front())) {
+      fuzz::Fail("batches differ from the whole table at row " + std::to_string(row));
+    }
   }
   for (DuplicateCells policy :
        {DuplicateCells::kReject, DuplicateCells::kKeepFirst, DuplicateCells::kKeepStrongest}) {

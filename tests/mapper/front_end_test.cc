@@ -96,6 +96,41 @@ TEST_F(FrontEndTest, FolderAndVideoGiveKeyFramesAndLinkedPairs) {
   }
 }
 
+// The frames stream: with a patience of 3 the key-frame rule looks at most
+// 3 failing frames past the best one, so what is held at once is the key
+// frames chosen so far and the frames from the last key frame to the
+// furthest looked at (one key-frame step plus the patience and one more),
+// not the 20 frames.
+TEST_F(FrontEndTest, FramesStreamThroughTheKeyFrameRule) {
+  FrontEndOptions options;
+  options.input = Path("video.mp4");
+  options.intrinsics_path = Path("camera.yml");
+  options.key_frames.min_shared_last = 60;
+  options.key_frames.min_shared_before = 20;
+  options.key_frames.patience = 3;
+  const FrontEndResult result = RunFrontEnd(options);
+  ASSERT_EQ(result.frame_names.size(), 20u);
+  ASSERT_GE(result.key_frames.size(), 3u);
+  int widest_step = 0;
+  for (size_t k = 1; k < result.key_frames.size(); ++k) {
+    widest_step =
+        std::max(widest_step, result.key_frames[k].frame - result.key_frames[k - 1].frame);
+  }
+  EXPECT_GE(result.max_frames_held, 2);
+  EXPECT_LE(result.max_frames_held, static_cast<int>(result.key_frames.size()) + widest_step +
+                                        options.key_frames.patience + 1);
+  EXPECT_LT(result.max_frames_held, 20);
+  EXPECT_EQ(result.key_features.size(), result.key_frames.size());
+  const nlohmann::json json = nlohmann::json::parse(FrontEndToJson(result));
+  EXPECT_EQ(json["max_frames_held"], result.max_frames_held);
+
+  // Every frame held (every_frame): all 20 are key frames.
+  options.key_frames.every_frame = true;
+  const FrontEndResult all = RunFrontEnd(options);
+  EXPECT_EQ(all.key_frames.size(), 20u);
+  EXPECT_EQ(all.max_frames_held, 20);
+}
+
 TEST_F(FrontEndTest, BadInputIsRefusedAndNothingIsWritten) {
   FrontEndOptions options;
   options.input = temp_->File("missing.mp4");

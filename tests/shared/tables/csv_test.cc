@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -77,6 +79,41 @@ TEST(Csv, HeaderOnlyIsValidWithZeroRows) {
   const CsvTable table = ParseCsv("a,b,c\r\n", "h.csv");
   EXPECT_EQ(table.num_rows(), 0u);
   EXPECT_EQ(table.num_columns(), 3u);
+}
+
+// Batches hold the rows in file order with their own line numbers and the
+// header each time; a header-only file gives one empty batch; an error in a
+// later batch names its line of the file.
+TEST(Csv, BatchesKeepTheHeaderAndTheLines) {
+  const std::string text = "# note\na,b\n1,2\n\n3,4\n5,6\n";
+  std::vector<std::vector<int64_t>> lines;
+  std::vector<std::string> values;
+  ParseCsvInBatches(text, "b.csv", 2, [&](CsvTable& batch) {
+    EXPECT_EQ(batch.name(), "b.csv");
+    EXPECT_EQ(batch.header_line(), 2);
+    ASSERT_EQ(batch.num_columns(), 2u);
+    lines.emplace_back();
+    for (size_t row = 0; row < batch.num_rows(); ++row) {
+      lines.back().push_back(batch.line(row));
+      values.push_back(batch.GetString(row, "b"));
+    }
+    CsvTable taken = std::move(batch);  // the callback may move: the next batch is whole
+    EXPECT_EQ(taken.header().size(), 2u);
+  });
+  EXPECT_EQ(lines, (std::vector<std::vector<int64_t>>{{3, 5}, {6}}));
+  EXPECT_EQ(values, (std::vector<std::string>{"2", "4", "6"}));
+
+  int batches = 0;
+  ParseCsvInBatches("a,b\n", "h.csv", 2, [&](CsvTable& batch) {
+    ++batches;
+    EXPECT_EQ(batch.num_rows(), 0u);
+  });
+  EXPECT_EQ(batches, 1);
+  int exact = 0;
+  ParseCsvInBatches("a\n1\n2\n", "e.csv", 2, [&](CsvTable&) { ++exact; });
+  EXPECT_EQ(exact, 1);  // two rows in a batch of two: no empty batch after it
+  EXPECT_INPUT_ERROR(ParseCsvInBatches("a,b\n1,2\n3,4\n5\n", "w.csv", 2, [](CsvTable&) {}), "w.csv",
+                     4, "", "row has 1 fields, header has 2");
 }
 
 TEST(Csv, WrongFieldCountNamesTheLine) {

@@ -167,6 +167,36 @@ TEST(Reports, BadInputNamesFileLineAndField) {
   EXPECT_INPUT_ERROR(Reports("report_id,rss_dbm\n"), "r.csv", 1, "cell_id", "missing column");
 }
 
+// A file is read in batches of rows: 140,000 rows (more than two batches)
+// give the same reports as the whole table, a report's rows may lie in
+// different batches, and an error past the first batch names its line.
+TEST(Reports, FilesAreReadInBatchesWithTheSameResult) {
+  testing::TempDir dir;
+  std::string text = "report_id,cell_id,rss_dbm,time_s\n";
+  for (int row = 0; row < 140000; ++row) {
+    // Report r is on rows r and r + 70000: far apart, in different batches.
+    const int report = row % 70000;
+    text += "r" + std::to_string(report) + "," + (row < 70000 ? "a" : "b") + ",-" +
+            std::to_string(60 + row % 50) + "," + std::to_string(report) + "\n";
+  }
+  const std::string path = dir.File("reports.csv");
+  testing::WriteTextFile(path, text);
+  const std::vector<Report> read = ReadReportsFile(path);
+  const std::vector<Report> whole = ParseReports(ParseCsv(text, path));
+  ASSERT_EQ(read.size(), 70000u);
+  ASSERT_EQ(whole.size(), read.size());
+  for (size_t r = 0; r < read.size(); r += 997) {
+    EXPECT_EQ(read[r].report_id, whole[r].report_id);
+    EXPECT_EQ(read[r].line, whole[r].line);
+    ASSERT_EQ(read[r].cells.size(), 2u);
+    EXPECT_EQ(read[r].cells[1].line, static_cast<int64_t>(r) + 70002);
+    EXPECT_EQ(read[r].cells[1].rss_dbm, whole[r].cells[1].rss_dbm);
+  }
+  // Report r0 again on the last line, with another time: refused there.
+  testing::WriteTextFile(path, text + "r0,c,-70,5\n");
+  EXPECT_INPUT_ERROR(ReadReportsFile(path), path, 140002, "time_s", "on line 2");
+}
+
 TEST(Reports, RepeatedCellsKeptFirstOrStrongestOnRequest) {
   const std::string text =
       "report_id,cell_id,rss_dbm\n"
