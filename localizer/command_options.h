@@ -14,6 +14,15 @@
 
 namespace bimodal {
 
+// A result (nlohmann::json or ordered_json) as JSON text, on one line or
+// indented. Text from the input that is not UTF-8 (a report id, a shot's
+// name) is written with U+FFFD in place of the bad bytes, not refused
+// halfway through the results.
+template <typename Json>
+std::string DumpResultJson(const Json& json, bool pretty) {
+  return json.dump(pretty ? 2 : -1, ' ', false, Json::error_handler_t::replace);
+}
+
 // --duplicate-cells (inspect, radio, calibrate, fingerprint, locate).
 void AddDuplicateCellsOption(CLI::App& command, std::string& value);
 DuplicateCells ParseDuplicateCells(const std::string& value);

@@ -203,7 +203,7 @@ int RunLocate(LocateCommand& c) {
   for (const LocateResult& result : results) {
     placed += result.estimate.status == "failed" ? 0 : 1;
     const nlohmann::ordered_json json = LocateResultJson(locator, result);
-    out << (pretty ? json.dump(2) : json.dump()) << "\n";
+    out << DumpResultJson(json, pretty) << "\n";
   }
   if (!c.png.empty() && !results.empty()) {
     WritePng(c.png, DrawLocateResult(locator, results.front(), inputs.cells, truth));

@@ -134,7 +134,7 @@ int RunVision(const VisionCommand& c) {
     if (result.accepted) ++accepted;
     const nlohmann::json json =
         VisionResultJson(map, shot, result, c.shots_path.empty() ? nullptr : &record);
-    out << (c.shots_path.empty() ? json.dump(2) : json.dump()) << "\n";
+    out << DumpResultJson(json, c.shots_path.empty()) << "\n";
     if (!c.debug_image.empty()) {
       WritePng(c.debug_image, DrawVisionDebug(map, shot, result, c.frames_folder));
     }
@@ -294,7 +294,7 @@ int RunRadio(RadioCommand& c) {
       if (fixes.front().status != RadioStatus::kFailed) ++placed;
       const nlohmann::ordered_json json =
           RadioResultJson(report, observation, fixes, setup.frame());
-      out << (c.inputs.request_path.empty() ? json.dump() : json.dump(2)) << "\n";
+      out << DumpResultJson(json, !c.inputs.request_path.empty()) << "\n";
       progress.Advance();
     }
   };

@@ -30,7 +30,7 @@ struct FrameFeatures {
 // The frames' features, read from the source as the key-frame rule asks for
 // them and released once it cannot ask again: what is held is the key
 // frames and the frames from the last key frame to the furthest one looked
-// at (with a finite patience, a few dozen), so a long video streams.
+// at (see front_end.h), not the whole video.
 class FrameWindow {
  public:
   // `read(&frame)` reads the next frame's features; false at the end.

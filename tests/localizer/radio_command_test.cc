@@ -129,6 +129,24 @@ TEST(RadioCommandTest, CellsAtOneSpotGiveACoarseAnswerNotANan) {
   EXPECT_THAT(run.out, ::testing::Not(HasSubstr("nan")));
 }
 
+// A report id that is not UTF-8 is the operator's text, not an error: it
+// is written with U+FFFD, and every report is placed (results are written
+// as they are made, so a refusal halfway would leave half the output).
+TEST(RadioCommandTest, ReportIdsThatAreNotUtf8AreWrittenWithReplacements) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.File("cells.csv"), kCells);
+  testing::WriteTextFile(dir.File("reports.csv"),
+                         "report_id,cell_id,rss_dbm\nr1,a,-70\nr1,b,-80\nr1,c,-85\n"
+                         "r\xff,a,-75\nr\xff,b,-70\nr\xff,c,-90\n");
+  const auto run = RunProjectCommand("localizer", "radio -q --cells " + dir.File("cells.csv") +
+                                                      " --reports " + dir.File("reports.csv"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::vector<nlohmann::json> lines = ReadJsonLines(run.out);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0]["report_id"], "r1");
+  EXPECT_EQ(lines[1]["report_id"], "r\xef\xbf\xbd");  // U+FFFD
+}
+
 // Masts at the phone's height and powers above the model's mean at 1 m:
 // ranges at their floor, no solver failure on stderr, no NaN.
 TEST(RadioCommandTest, PowersAboveTheModelsMaximumStayFiniteAndQuiet) {
