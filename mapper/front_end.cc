@@ -101,14 +101,13 @@ class PairMatcher {
     return verified.linked() ? static_cast<int>(verified.inliers.size()) : 0;
   }
   // Forgets the pairs the key-frame rule will not ask for again, now that
-  // `last` is the last key frame and `before` the one before it (`last`
-  // when a segment starts): it asks for (last, x) and (before, x), x > last.
-  // Pairs of two key frames are kept for the matching that follows.
-  void Release(int last, int before, const std::set<int>& keys) {
+  // `last` is the last key frame: it pairs later frames only with key
+  // frames, so what is kept is a key frame with a frame after `last`, and
+  // two key frames (for the matching that follows).
+  void Release(int last, const std::set<int>& keys) {
     for (auto it = cache_.begin(); it != cache_.end();) {
       const auto [a, b] = it->first;
-      const bool needed =
-          (keys.count(a) != 0 && keys.count(b) != 0) || (b > last && (a == last || a == before));
+      const bool needed = keys.count(a) != 0 && (b > last || keys.count(b) != 0);
       it = needed ? std::next(it) : cache_.erase(it);
     }
   }
@@ -198,23 +197,20 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
   // it (but the key frames) and their pairs are not asked for again.
   PairMatcher matcher(frames, result.calibrated ? &result.camera : nullptr, options);
   std::set<int> key_set;
-  int previous_key = -1;
   result.key_frames = SelectKeyFrames(
       [&](int frame) { return frames.Has(frame); },
       [&](int a, int b) { return matcher.Shared(a, b); }, options.key_frames,
       [&](const KeyFrameChoice& key) {
         key_set.insert(key.frame);
         frames.ReleaseBefore(key.frame, key_set);
-        matcher.Release(key.frame, key.new_segment || previous_key < 0 ? key.frame : previous_key,
-                        key_set);
-        previous_key = key.frame;
+        matcher.Release(key.frame, key_set);
         LogInfo() << "key frame " << key.frame << " ("
                   << result.frame_names[static_cast<size_t>(key.frame)] << "): " << key.reason;
       });
   progress.Finish();
   const int n = frames.read_count();
   frames.ReleaseBefore(n, key_set);
-  matcher.Release(n, n, key_set);
+  matcher.Release(n, key_set);
   result.max_frames_held = frames.max_held();
   result.seconds_features = seconds_reading;
   result.seconds_key_frames = timer.ElapsedSeconds() - seconds_reading;
