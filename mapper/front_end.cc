@@ -241,6 +241,14 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
   const Timer match_timer;
   const int keys = static_cast<int>(result.key_frames.size());
   const auto frame_of = [&](int k) { return result.key_frames[static_cast<size_t>(k)].frame; };
+  // Up to rotation: a collection may hold views taken upside down or on
+  // their side (templering's second half of the ring), whose cells the
+  // upright layout does not line up.
+  const auto signature_distance = [&](int a, int b) {
+    return SignatureDistanceUpToRotation(frames.At(frame_of(a)).signature,
+                                         frames.At(frame_of(b)).signature,
+                                         options.features.grid_rows, options.features.grid_cols);
+  };
   std::set<std::pair<int, int>> done;
   const auto add_pair = [&](int a, int b, const std::string& kind) {
     const auto key = std::make_pair(std::min(a, b), std::max(a, b));
@@ -249,8 +257,7 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     pair.key1 = key.first;
     pair.key2 = key.second;
     pair.kind = kind;
-    pair.signature_distance = SignatureDistance(frames.At(frame_of(key.first)).signature,
-                                                frames.At(frame_of(key.second)).signature);
+    pair.signature_distance = signature_distance(key.first, key.second);
     const VerifiedMatches& verified = matcher.Verified(frame_of(key.first), frame_of(key.second));
     pair.matches = verified.candidates;
     pair.inliers = static_cast<int>(verified.inliers.size());
@@ -267,8 +274,7 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     std::vector<std::pair<int, int>> ranked;  // (distance, key)
     for (int b = 0; b < keys; ++b) {
       if (std::abs(b - a) <= options.sequential_neighbours) continue;
-      ranked.emplace_back(
-          SignatureDistance(frames.At(frame_of(a)).signature, frames.At(frame_of(b)).signature), b);
+      ranked.emplace_back(signature_distance(a, b), b);
     }
     std::sort(ranked.begin(), ranked.end());
     for (size_t r = 0; r < ranked.size() && r < static_cast<size_t>(options.loop_candidates); ++r) {

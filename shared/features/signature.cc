@@ -4,6 +4,8 @@
 #include <array>
 #include <bitset>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <vector>
 
 #include "shared/util/error.h"
@@ -115,6 +117,36 @@ int SignatureDistance(const std::vector<uint8_t>& a, const std::vector<uint8_t>&
   int distance = 0;
   for (size_t i = 0; i < a.size(); ++i) distance += std::bitset<8>(a[i] ^ b[i]).count();
   return distance;
+}
+
+int SignatureDistanceUpToRotation(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b,
+                                  int rows, int cols) {
+  CheckOption(rows >= 1 && cols >= 1 && a.size() == b.size() &&
+                  a.size() % static_cast<size_t>(rows * cols) == 0,
+              "signatures of different sizes cannot be compared");
+  const size_t bytes = a.size() / static_cast<size_t>(rows * cols);
+  // b's cell that lands on a's cell (r, c) when b is turned by 0, 180, 90
+  // and 270 degrees (the last two on a square grid only).
+  const std::array<std::function<int(int, int)>, 4> turns = {
+      [&](int r, int c) { return r * cols + c; },
+      [&](int r, int c) { return (rows - 1 - r) * cols + (cols - 1 - c); },
+      [&](int r, int c) { return (rows - 1 - c) * cols + r; },
+      [&](int r, int c) { return c * cols + (cols - 1 - r); }};
+  int best = std::numeric_limits<int>::max();
+  for (size_t t = 0; t < (rows == cols ? 4u : 2u); ++t) {
+    int distance = 0;
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        const size_t from_a = static_cast<size_t>(r * cols + c) * bytes;
+        const size_t from_b = static_cast<size_t>(turns[t](r, c)) * bytes;
+        for (size_t k = 0; k < bytes; ++k) {
+          distance += static_cast<int>(std::bitset<8>(a[from_a + k] ^ b[from_b + k]).count());
+        }
+      }
+    }
+    best = std::min(best, distance);
+  }
+  return best;
 }
 
 int SignatureDistanceAnyCell(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b,

@@ -50,6 +50,17 @@ std::vector<uint8_t> ComputeSignature(const Features& features, int cells,
 // Both signatures must have the same size (else ConfigError).
 int SignatureDistance(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b);
 
+// The least SignatureDistance over the in-plane rotations of b's cell layout
+// on a rows x cols grid (row-major cells): 0 and 180 degrees, and 90 and 270
+// when the grid is square (the grid divides the image in proportion, so a
+// rotated frame's cells are exactly a permutation of the upright one's).
+// Words and gist come from SIFT descriptors, which are already rotation
+// invariant, so this finds a frame taken upside down or on its side (image
+// collections captured so, a camera turned in the hand) that the cell-wise
+// distance misses. Throws ConfigError on mismatched sizes.
+int SignatureDistanceUpToRotation(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b,
+                                  int rows, int cols);
+
 // Hamming distance between the cell-wise OR of each signature: position in
 // the image ignored.
 int SignatureDistanceAnyCell(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b,

@@ -163,9 +163,10 @@ TEST(VisionRealDataTest, TempleringEveryFifthFrameHeldOut) {
             << " held-out frames placed (" << rejected << " rejected), rotation error median "
             << median << " deg\n";
   EXPECT_LE(median, 1.0);
-  // The map holds 33 or more of the 38 frames (issue 6); most held-out
-  // frames lie between two of them.
-  EXPECT_GE(rotation_deg.size(), held_out.size() / 2);
+  // The map holds all 38 frames in one component (issue 6), so every
+  // held-out frame lies between two of its neighbours round the ring
+  // (measured: 296 to 709 inliers each).
+  EXPECT_EQ(rejected, 0);
 }
 
 }  // namespace

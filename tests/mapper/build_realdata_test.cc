@@ -87,11 +87,13 @@ TEST(BuildRealDataTest, TempleringLargestComponent) {
   std::cout << "[ measured ] templering: " << result.map.key_frames.size()
             << " of 47 frames in the largest component; " << result.components.size()
             << " component(s)\n";
-  // The issue asks for 35 (COLMAP registers 33). Frames 32-39 and 42-47 form
-  // a second component: no pair across the two sets verifies (31-32: 26
-  // matches, none on one essential matrix), so no merge can join them; held
-  // to what holds today until matching links them.
-  EXPECT_GE(result.map.key_frames.size(), 33u);
+  // The issue asks for 35 (COLMAP registers 33). The file order is not the
+  // ring's: 31 to 32 jumps 164 degrees round it, and frames 32-39 and 42-47
+  // are taken upside down (the gantry's other configuration: 42 sees what 13
+  // sees, turned 177 degrees). Loop candidates by signature up to rotation
+  // find those neighbours; by the upright layout they were missed and the
+  // two halves never linked (33 of 47).
+  EXPECT_GE(result.map.key_frames.size(), 35u);
   // The ring is about 0.1 m across (its README's bounding box); 5 mm.
   const Errors errors = AlignedErrors("vision/templering/gt", result.map, 0.005);
   std::cout << "[ measured ] templering: centre error median " << errors.center_median * 1000.0

@@ -69,6 +69,9 @@ void Measure(const std::string& folder, int max_image_size) {
   const auto anycell = [](const auto& a, const auto& b) {
     return SignatureDistanceAnyCell(a, b, 16);
   };
+  const auto turned = [](const auto& a, const auto& b) {
+    return SignatureDistanceUpToRotation(a, b, 4, 4);
+  };
   for (const int bits : {8, 10, 12}) {
     SignatureOptions words;
     words.word_bits = bits;
@@ -80,7 +83,14 @@ void Measure(const std::string& folder, int max_image_size) {
   gist.kind = SignatureKind::kGist;
   std::cout << "[ measured ] " << folder << " gist: cell-wise "
             << TopThreeRate(frames, gist, cellwise) << "\n";
-  EXPECT_GE(TopThreeRate(frames, SignatureOptions(), cellwise), 0.9);
+  const double upright = TopThreeRate(frames, SignatureOptions(), cellwise);
+  const double up_to_rotation = TopThreeRate(frames, SignatureOptions(), turned);
+  std::cout << "[ measured ] " << folder << " words 10 bits: up to rotation " << up_to_rotation
+            << "\n";
+  EXPECT_GE(upright, 0.9);
+  // What the mapper ranks loop candidates by: the turned layouts must not
+  // crowd out the upright neighbours.
+  EXPECT_GE(up_to_rotation, upright);
 }
 
 TEST(SignatureRealDataTest, TempleRingNeighboursRankInTheTopThree) {

@@ -47,6 +47,36 @@ TEST(SignatureTest, TheSamePlaceIsNearerThanAnother) {
   }
 }
 
+TEST(SignatureTest, ATurnedViewIsNearUpToRotation) {
+  // The same view turned by 90, 180 and 270 degrees. Cell by cell it is as
+  // far as another place (measured 98-99% of that distance); up to rotation
+  // it is about half as far (46-55%). Not zero: SIFT's descriptors are
+  // rotation invariant only up to the pyramid's resampling, which a turn
+  // shifts by a pixel, and sign projections flip a bit for a small change.
+  // A 640 x 480 frame's 4 x 4 cells map exactly onto the turned frame's.
+  const cv::Mat view = Place(1, 700, 500)(cv::Rect(20, 10, 640, 480)).clone();
+  const SignatureOptions options;
+  const std::vector<uint8_t> a = SignatureOf(view, options);
+  const int far = SignatureDistance(a, SignatureOf(Place(2, 640, 480), options));
+  EXPECT_EQ(SignatureDistanceUpToRotation(a, a, 4, 4), 0);
+  for (const cv::RotateFlags turn :
+       {cv::ROTATE_90_CLOCKWISE, cv::ROTATE_180, cv::ROTATE_90_COUNTERCLOCKWISE}) {
+    cv::Mat turned_image;
+    cv::rotate(view, turned_image, turn);
+    const std::vector<uint8_t> turned = SignatureOf(turned_image, options);
+    EXPECT_GT(SignatureDistance(a, turned), 0.9 * far) << turn;
+    const int up_to_rotation = SignatureDistanceUpToRotation(a, turned, 4, 4);
+    EXPECT_LT(up_to_rotation, 0.6 * far) << turn;
+    EXPECT_EQ(SignatureDistanceUpToRotation(turned, a, 4, 4), up_to_rotation) << turn;
+  }
+  // On a grid that is not square only the half turn is tried.
+  cv::Mat half_turn_image;
+  cv::rotate(view, half_turn_image, cv::ROTATE_180);
+  const std::vector<uint8_t> half_turn = SignatureOf(half_turn_image, options);
+  EXPECT_EQ(SignatureDistanceUpToRotation(a, half_turn, 2, 8),
+            SignatureDistanceUpToRotation(a, half_turn, 4, 4));
+}
+
 TEST(SignatureTest, WordsAreTheFixedProjectionsOfEachFeature) {
   // One feature: exactly one word bit, in its own cell; no feature, no bit.
   Features features;
@@ -73,6 +103,8 @@ TEST(SignatureTest, RefusesBadOptionsAndMismatchedSignatures) {
   EXPECT_THROW(options.Check(), ConfigError);
   EXPECT_THROW(SignatureDistance({1, 2}, {1}), ConfigError);
   EXPECT_THROW(SignatureDistanceAnyCell({1, 2, 3}, {1, 2, 3}, 2), ConfigError);
+  EXPECT_THROW(SignatureDistanceUpToRotation({1, 2}, {1}, 1, 1), ConfigError);
+  EXPECT_THROW(SignatureDistanceUpToRotation({1, 2, 3}, {1, 2, 3}, 2, 1), ConfigError);
 }
 
 }  // namespace
