@@ -39,7 +39,16 @@ struct FrontEndOptions {
   // Geotags: this CSV (by image, frame or video time, interpolated between
   // tags); else, for an image folder, each image's EXIF GPS.
   std::string geotags_path;
-  GridSiftOptions features;
+  // At most 8192 features per frame, COLMAP's default: a map is built once,
+  // and on large frames more of them give better poses (fountain-P11's
+  // 6-megapixel images: 2.36 mm median centre error, against 2.51 mm at the
+  // shared default of 4096). Frames of 640 x 480 have fewer anyway. The map
+  // records the cap, and the localizer extracts its shots with it.
+  GridSiftOptions features = [] {
+    GridSiftOptions defaults;
+    defaults.max_features = 8192;
+    return defaults;
+  }();
   SignatureOptions signature;
   MatchOptions matching;
   VerifyOptions verify;
