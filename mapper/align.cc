@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "mapper/build_info.h"
 #include "shared/estimators/sim3_ransac.h"
 #include "shared/geometry/sim3.h"
 #include "shared/util/error.h"
@@ -102,10 +103,7 @@ AlignResult AlignMap(const Map& reference, const std::string& reference_name,
   map->origin = options.origin;
   // Over every common key frame, as `mapper build` over every geotag (the
   // fit's own rms_error leaves out the outliers).
-  double sum = 0.0;
-  for (const double residual : result.residuals) sum += residual * residual;
-  result.registration_rms = std::sqrt(sum / static_cast<double>(result.residuals.size()));
-  map->build.parameters[kRegistrationRmsParameter] = FormatShortest(result.registration_rms);
+  result.registration_rms = RecordRegistrationRms(result.residuals, &map->build);
   return result;
 }
 

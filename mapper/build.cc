@@ -440,10 +440,7 @@ BuildResult RunBuild(const BuildOptions& options) {
   result.seconds_frames = frames_timer.ElapsedSeconds();
   result.map.build = DescribeBuild(options);
   if (!result.final_geo_residuals_m.empty()) {
-    double sum = 0.0;
-    for (const double d : result.final_geo_residuals_m) sum += d * d;
-    result.map.build.parameters[kRegistrationRmsParameter] =
-        FormatShortest(std::sqrt(sum / static_cast<double>(result.final_geo_residuals_m.size())));
+    RecordRegistrationRms(result.final_geo_residuals_m, &result.map.build);
   }
   result.map.Check(front.input);
   return result;

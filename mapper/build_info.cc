@@ -1,10 +1,13 @@
 #include "mapper/build_info.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <stdexcept>
 
 #include "shared/util/error.h"
 #include "shared/util/file.h"
+#include "shared/util/numbers.h"
 #include "shared/util/version.h"
 
 namespace bimodal {
@@ -34,6 +37,15 @@ BuildInfo NewBuildInfo() {
   BuildInfo build;
   build.project_version = kProjectVersion;
   return build;
+}
+
+double RecordRegistrationRms(const std::vector<double>& residuals, BuildInfo* build) {
+  if (residuals.empty()) throw std::logic_error("registration rms of no residuals");
+  double sum = 0.0;
+  for (const double residual : residuals) sum += residual * residual;
+  const double rms = std::sqrt(sum / static_cast<double>(residuals.size()));
+  build->parameters[kRegistrationRmsParameter] = FormatShortest(rms);
+  return rms;
 }
 
 }  // namespace bimodal

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "shared/map/map.h"
 
@@ -15,5 +16,10 @@ std::vector<InputRecord> DescribeInput(const std::string& path);
 
 // Starts a BuildInfo with the project version.
 BuildInfo NewBuildInfo();
+
+// Records kRegistrationRmsParameter: the root mean square of `residuals`
+// (distances of the key frames to what the map was registered to, every one
+// counted, outliers of the fit too). Returns it. `residuals` must not be empty.
+double RecordRegistrationRms(const std::vector<double>& residuals, BuildInfo* build);
 
 }  // namespace bimodal
