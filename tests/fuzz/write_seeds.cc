@@ -86,6 +86,26 @@ void WriteVisionSeeds(const SeedFolder& seeds) {
 
   seeds.Write("shots_csv", "shots.csv",
               "image,report_id,track_id,time_s\nshots/0000.jpg,r0,,\nshots/0001.jpg,r1,t1,12.5\n");
+  // As tools/simulate writes them (truth/truth.csv, truth/occlusion.csv).
+  seeds.Write("truth_csv", "truth.csv",
+              "report_id,lat,lon,track_id,time_s\nr0,43.472283554,-80.544768218,,\n"
+              "r1,43.472242337,-80.544957481,t1,12.5\n");
+  seeds.Write("truth_csv", "occlusion.csv",
+              "image,occluded_fraction\nshots/shot_0000.jpg,0.0000\nshots/shot_0001.jpg,0.2500\n");
+  // A radio result with its estimates, a fused single-shot result and a
+  // failed one, as the localizer writes them (FORMATS.md).
+  seeds.Write(
+      "eval_results", "results.jsonl",
+      R"({"report_id":"r0","location":{"lat":43.4724,"lng":-80.5449},"accuracy":120.5,)"
+      R"("estimates":[{"method":"ml","status":"ok","location":{"lat":43.4724,"lng":-80.5449},)"
+      R"("accuracy":120.5,"iterations":4},{"method":"centroid","status":"coarse",)"
+      R"("location":{"lat":43.4726,"lng":-80.5447},"accuracy":400}]})"
+      "\n"
+      R"({"report_id":"r1","status":"ok","location":{"lat":43.4725,"lng":-80.545},)"
+      R"("accuracy":0.4,"image":"shots/0001.jpg","filter":{"iterations":3}})"
+      "\n"
+      R"({"report_id":"s0000","status":"failed","reason":"no cell known"})"
+      "\n");
 
   cv::Mat image(48, 64, CV_8UC3);
   for (int y = 0; y < image.rows; ++y) {
