@@ -50,11 +50,11 @@ class FrameWindow {
     return index < read_count_;
   }
   const FrameFeatures& At(int index) const {
-    const auto it = held_.find(index);
-    if (it == held_.end()) throw std::logic_error("frame " + std::to_string(index) + " released");
-    return it->second;
+    CheckHeld(index);
+    return held_.at(index);
   }
   FrameFeatures Take(int index) {
+    CheckHeld(index);
     FrameFeatures frame = std::move(held_.at(index));
     held_.erase(index);
     return frame;
@@ -70,6 +70,14 @@ class FrameWindow {
 
  private:
   std::function<bool(FrameFeatures*)> read_;
+  // A frame asked for after its release (or before it was read) is a bug in
+  // the window's bookkeeping, never a silent change of the output.
+  void CheckHeld(int index) const {
+    if (held_.count(index) == 0) {
+      throw std::logic_error("frame " + std::to_string(index) + " released");
+    }
+  }
+
   std::map<int, FrameFeatures> held_;
   int read_count_ = 0;
   bool ended_ = false;
