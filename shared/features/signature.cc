@@ -4,6 +4,7 @@
 #include <array>
 #include <bitset>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <vector>
@@ -34,6 +35,20 @@ const std::vector<std::array<float, kDims>>& Projections() {
 }
 
 void SetBit(uint8_t* code, int bit) { code[bit / 8] |= static_cast<uint8_t>(1u << (bit % 8)); }
+
+// Hamming distance of two byte strings of length n, 8 bytes at a time.
+int Hamming(const uint8_t* a, const uint8_t* b, size_t n) {
+  int distance = 0;
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    uint64_t x = 0, y = 0;
+    std::memcpy(&x, a + i, 8);
+    std::memcpy(&y, b + i, 8);
+    distance += static_cast<int>(std::bitset<64>(x ^ y).count());
+  }
+  for (; i < n; ++i) distance += static_cast<int>(std::bitset<8>(a[i] ^ b[i]).count());
+  return distance;
+}
 
 }  // namespace
 
@@ -114,9 +129,7 @@ std::vector<uint8_t> ComputeSignature(const Features& features, int cells,
 
 int SignatureDistance(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
   CheckOption(a.size() == b.size(), "signatures of different sizes cannot be compared");
-  int distance = 0;
-  for (size_t i = 0; i < a.size(); ++i) distance += std::bitset<8>(a[i] ^ b[i]).count();
-  return distance;
+  return Hamming(a.data(), b.data(), a.size());
 }
 
 int SignatureDistanceUpToRotation(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b,
@@ -139,9 +152,7 @@ int SignatureDistanceUpToRotation(const std::vector<uint8_t>& a, const std::vect
       for (int c = 0; c < cols; ++c) {
         const size_t from_a = static_cast<size_t>(r * cols + c) * bytes;
         const size_t from_b = static_cast<size_t>(turns[t](r, c)) * bytes;
-        for (size_t k = 0; k < bytes; ++k) {
-          distance += static_cast<int>(std::bitset<8>(a[from_a + k] ^ b[from_b + k]).count());
-        }
+        distance += Hamming(a.data() + from_a, b.data() + from_b, bytes);
       }
     }
     best = std::min(best, distance);

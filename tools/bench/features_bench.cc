@@ -6,8 +6,10 @@
 // inside, as the mapper calls it).
 //
 // Time per image is the benchmark's own column (ms); counter: features per
-// image. The data folder is
+// image. Signature distances (ns per pair): the distance up to rotation
+// against the upright one. The data folder is
 // $BIMODAL_DATA, else the CMake default; absent data is an error, not a skip.
+#include <cstdint>
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -21,6 +23,7 @@
 
 #include "shared/features/grid_sift.h"
 #include "shared/features/matching.h"
+#include "shared/features/signature.h"
 
 namespace bimodal {
 namespace {
@@ -123,6 +126,30 @@ void BM_Match_OpenCvRatio(benchmark::State& state) {
   state.counters["matches"] = static_cast<double>(matches);
 }
 
+// Retrieval signatures (words, 10 bits, 4 x 4 cells: 2 KiB each) of the
+// pair: the mapper ranks loop candidates by the distance up to rotation
+// (four cell layouts); the baseline is the upright, cell-by-cell distance.
+const std::pair<std::vector<uint8_t>, std::vector<uint8_t>>& FountainSignatures() {
+  static const auto signatures = [] {
+    const auto& pair = FountainPair();
+    return std::make_pair(ComputeSignature(pair.first, 16, SignatureOptions()),
+                          ComputeSignature(pair.second, 16, SignatureOptions()));
+  }();
+  return signatures;
+}
+
+void BM_Signature_UprightBaseline(benchmark::State& state) {
+  const auto& [a, b] = FountainSignatures();
+  for (auto _ : state) benchmark::DoNotOptimize(SignatureDistance(a, b));
+}
+
+void BM_Signature_UpToRotation(benchmark::State& state) {
+  const auto& [a, b] = FountainSignatures();
+  for (auto _ : state) benchmark::DoNotOptimize(SignatureDistanceUpToRotation(a, b, 4, 4));
+}
+
+BENCHMARK(BM_Signature_UprightBaseline);
+BENCHMARK(BM_Signature_UpToRotation);
 BENCHMARK(BM_Match_RatioMutual)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Match_OpenCvRatio)->Unit(benchmark::kMillisecond);
 
