@@ -72,29 +72,47 @@ void MergeComponent(const Reconstruction& other, Reconstruction* target) {
   }
 }
 
-// The distance (m) from a registered image's camera centre to its geotag
-// prior; nullopt for an image unregistered or without a prior.
-std::optional<double> DistanceToGeotag(const ReconstructionImage& image) {
+// The offset (m, ENU) from a registered image's geotag prior to its camera
+// centre; nullopt for an image unregistered or without a prior.
+std::optional<Eigen::Vector3d> OffsetFromGeotag(const ReconstructionImage& image) {
   if (!image.registered || !image.prior_center) return std::nullopt;
-  return (CameraCenterInWorld(image.cam_from_world) - *image.prior_center).norm();
+  return CameraCenterInWorld(image.cam_from_world) - *image.prior_center;
 }
 
-// Key frames whose pose and geotag disagree by more than the geotags'
-// inlier distance leave the map: either the pose is wrong (a false
-// registration would mislead every shot matched to it) or the geotag is,
-// and the key frames around it cover its view.
+// Its length: the geotag residual the report and the map record.
+std::optional<double> DistanceToGeotag(const ReconstructionImage& image) {
+  const std::optional<Eigen::Vector3d> offset = OffsetFromGeotag(image);
+  return offset ? std::optional<double>(offset->norm()) : std::nullopt;
+}
+
+}  // namespace
+
+std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image) {
+  const std::optional<Eigen::Vector3d> offset = OffsetFromGeotag(image);
+  if (!offset) return std::nullopt;
+  const double up_scale = image.prior_sigma_vertical_m > 0.0
+                              ? image.prior_sigma_horizontal_m / image.prior_sigma_vertical_m
+                              : 1.0;
+  return std::hypot(offset->head<2>().norm(), up_scale * offset->z());
+}
+
 void DropGeotagOutliers(double max_error_m, Reconstruction* r,
                         std::vector<ImageOutcome>* outcomes) {
   for (size_t i = 0; i < r->images.size(); ++i) {
     const ReconstructionImage& image = r->images[i];
-    const std::optional<double> off = DistanceToGeotag(image);
+    const std::optional<double> off = GeotagOutlierDistance(image);
     if (!off || *off <= max_error_m) continue;
-    LogWarning() << "key frame " << image.name << " leaves the map: its pose is " << *off
-                 << " m from its geotag (inlier distance " << max_error_m << " m)";
+    const std::string figures = FormatShortest(*DistanceToGeotag(image)) + " m from its geotag (" +
+                                FormatShortest(*off) + " m with its height weighed by the " +
+                                "geotags' vertical sigma; inlier distance " +
+                                FormatShortest(max_error_m) + " m)";
+    LogWarning() << "key frame " << image.name << " leaves the map: its pose is " << figures;
     r->DeregisterImage(static_cast<int>(i));
-    (*outcomes)[i] = {-1, "dropped: its pose is " + std::to_string(*off) + " m from its geotag"};
+    (*outcomes)[i] = {-1, "dropped: its pose is " + figures};
   }
 }
+
+namespace {
 
 // The geotag residuals of the map as written (after drops and the
 // adjustment with priors), in image order.

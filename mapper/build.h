@@ -72,4 +72,17 @@ BuildResult RunBuild(const BuildOptions& options);
 // per-frame poses or reasons, timings.
 std::string BuildReportJson(const BuildResult& result);
 
+// How far a registered image's camera centre is from its geotag prior, in
+// horizontal metres: the vertical part is scaled by the prior's horizontal
+// over its vertical sigma, as the adjustment with priors weighs it (GPS
+// height is the noisier: vertical_factor 1.5). nullopt for an image
+// unregistered or without a prior.
+std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image);
+
+// Key frames farther than `max_error_m` (GeotagOutlierDistance) from their
+// geotags leave the map, with the reason in `outcomes`: either the pose is
+// wrong (a false registration would mislead every shot matched to it) or
+// the geotag is, and the key frames around it cover its view.
+void DropGeotagOutliers(double max_error_m, Reconstruction* r, std::vector<ImageOutcome>* outcomes);
+
 }  // namespace bimodal
