@@ -260,7 +260,7 @@ TEST(GeotagOutlierTest, HeightCountsInProportionToTheVerticalSigma) {
   // same 11 m sideways leaves, with both figures in the reason.
   Reconstruction r;
   const auto tagged = [](const std::string& name, const Eigen::Vector3d& centre,
-                         std::optional<Eigen::Vector3d> geotag) {
+                         const std::optional<Eigen::Vector3d>& geotag) {
     ReconstructionImage image;
     image.name = name;
     image.registered = true;
