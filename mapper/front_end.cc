@@ -250,8 +250,9 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
   const int keys = static_cast<int>(result.key_frames.size());
   const auto frame_of = [&](int k) { return result.key_frames[static_cast<size_t>(k)].frame; };
   // Up to rotation: a collection may hold views taken upside down or on
-  // their side (templering's second half of the ring), whose cells the
-  // upright layout does not line up.
+  // their side (templering's frames 32-39 and 42-47, against their
+  // neighbours round the ring), whose cells the upright layout does not
+  // line up.
   const auto signature_distance = [&](int a, int b) {
     return SignatureDistanceUpToRotation(frames.At(frame_of(a)).signature,
                                          frames.At(frame_of(b)).signature,

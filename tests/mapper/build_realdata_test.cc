@@ -89,10 +89,11 @@ TEST(BuildRealDataTest, TempleringLargestComponent) {
             << " component(s)\n";
   // The issue asks for 35 (COLMAP registers 33). The file order is not the
   // ring's: 31 to 32 jumps 164 degrees round it, and frames 32-39 and 42-47
-  // are taken upside down (the gantry's other configuration: 42 sees what 13
-  // sees, turned 177 degrees). Loop candidates by signature up to rotation
-  // find those neighbours; by the upright layout they were missed and the
-  // two halves never linked (33 of 47).
+  // are turned 120 to 180 degrees in the image against their nearest views
+  // in the other frames (the gantry's other configuration: 42 sees what 13
+  // sees, 3 degrees apart, turned 177 degrees). Loop candidates by signature
+  // up to rotation find those neighbours; by the upright layout they were
+  // missed and the two sets never linked (33 of 47).
   EXPECT_GE(result.map.key_frames.size(), 35u);
   // The ring is about 0.1 m across (its README's bounding box); 5 mm.
   const Errors errors = AlignedErrors("vision/templering/gt", result.map, 0.005);
