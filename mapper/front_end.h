@@ -4,8 +4,8 @@
 // found by signature, each geometrically verified. Ready for reconstruction.
 //
 // Memory: the frames stream. Each frame's features (about 0.15 MB at
-// 320 x 240, 0.5 MB at the default 4096 features) are read as the key-frame
-// rule asks and released once it cannot ask again. Held are the key frames'
+// 320 x 240, 0.5 MB per 4096 features, 1 MB at the cap of 8192) are read
+// as the key-frame rule asks and released once it cannot ask again. Held are the key frames'
 // and those of the frames from the last key frame to the furthest looked at:
 // the search goes on while frames pass and ends `patience` failures after
 // the last that passed, so a camera that barely moves widens the window (on

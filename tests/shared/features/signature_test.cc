@@ -50,7 +50,7 @@ TEST(SignatureTest, TheSamePlaceIsNearerThanAnother) {
 TEST(SignatureTest, ATurnedViewIsNearUpToRotation) {
   // The same view turned by 90, 180 and 270 degrees. Cell by cell it is as
   // far as another place (measured 98-99% of that distance); up to rotation
-  // it is about half as far (46-55%). Not zero: SIFT's descriptors are
+  // it is about half as far (45-55%). Not zero: SIFT's descriptors are
   // rotation invariant only up to the pyramid's resampling, which a turn
   // shifts by a pixel, and sign projections flip a bit for a small change.
   // A 640 x 480 frame's 4 x 4 cells map exactly onto the turned frame's.
