@@ -75,6 +75,11 @@ void VisionOptions::Check() const {
   CheckOption(same_place_overlap > 0.0 && same_place_overlap <= 1.0,
               "same_place_overlap must be in (0, 1]");
   CheckOption(std::isfinite(area_margin) && area_margin >= 0.0, "area_margin must be >= 0");
+  CheckOption(std::isfinite(exif_focal_sigma) && exif_focal_sigma >= 0.0,
+              "exif_focal_sigma must be >= 0 (0: held)");
+  CheckOption(std::isfinite(guessed_focal_sigma) && guessed_focal_sigma > 0.0,
+              "guessed_focal_sigma must be positive");
+  CheckOption(std::isfinite(k1_sigma) && k1_sigma > 0.0, "k1_sigma must be positive");
 }
 
 GridSiftOptions FeatureOptionsOfMap(const Map& map, const std::string& map_name) {
@@ -185,6 +190,15 @@ VisionLocalizer::VisionLocalizer(const Map& map, const VisionOptions& options,
   }
 }
 
+std::optional<IntrinsicsPrior> VisionLocalizer::PriorOf(const Shot& shot) const {
+  if (!options_.refine_intrinsics || shot.intrinsics_source == "file") return std::nullopt;
+  IntrinsicsPrior prior;
+  prior.focal_sigma =
+      shot.intrinsics_source == "exif" ? options_.exif_focal_sigma : options_.guessed_focal_sigma;
+  prior.k1_sigma = options_.k1_sigma;
+  return prior;
+}
+
 VisionResult VisionLocalizer::Localize(const Shot& shot) const {
   return Localize(shot, options_.retrieval.search_area);
 }
@@ -192,7 +206,8 @@ VisionResult VisionLocalizer::Localize(const Shot& shot) const {
 VisualPlace VisionLocalizer::PosePlace(const Camera& camera, const std::vector<Keypoint>& keypoints,
                                        const std::vector<LandmarkMatch>& matches,
                                        const std::vector<char>& in_place,
-                                       const AbsolutePoseOptions& pose, uint64_t seed) const {
+                                       const AbsolutePoseOptions& pose,
+                                       const IntrinsicsPrior* prior, uint64_t seed) const {
   VisualPlace place;
   std::vector<Eigen::Vector2d> pixels;
   std::vector<Eigen::Vector3d> points;
@@ -208,6 +223,11 @@ VisualPlace VisionLocalizer::PosePlace(const Camera& camera, const std::vector<K
   AbsolutePoseOptions options = pose;
   options.ransac.seed = seed;
   place.pose = EstimateAbsolutePose(camera, pixels, points, options);
+  place.intrinsics.camera = camera;
+  if (place.pose.success && prior != nullptr) {
+    place.intrinsics =
+        RefinePoseAndIntrinsics(camera, pixels, points, *prior, options, &place.pose);
+  }
   if (place.pose.success) {
     for (size_t i = 0; i < landmark_of.size(); ++i) {
       if (place.pose.inlier_mask[i]) place.inlier_landmarks.push_back(landmark_of[i]);
@@ -335,10 +355,13 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
     result.timings.ransac += place.pose.ransac_seconds;
     result.timings.refinement += place.pose.refinement_seconds;
   };
+  const std::optional<IntrinsicsPrior> prior = PriorOf(shot);
+  const IntrinsicsPrior* prior_pointer = prior ? &*prior : nullptr;
   std::vector<VisualPlace> posed, failed;
   for (size_t p = 0; p < num_places; ++p) {
-    VisualPlace place = PosePlace(shot.camera, features.keypoints, matches,
-                                  in_frames(place_frames[p]), pose, options_.seed + p);
+    VisualPlace place =
+        PosePlace(shot.camera, features.keypoints, matches, in_frames(place_frames[p]), pose,
+                  prior_pointer, options_.seed + p);
     account(place);
     place.key_frames = place_frames[p];
     place.log_retrieval_mass = place_log_mass[p];
@@ -358,7 +381,7 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
         if (std::find(frames.begin(), frames.end(), f) == frames.end()) frames.push_back(f);
       }
       VisualPlace pooled = PosePlace(shot.camera, features.keypoints, matches, in_frames(frames),
-                                     pose, options_.seed + p);
+                                     pose, prior_pointer, options_.seed + p);
       account(pooled);
       // Both retrieved key frames show this place: their masses add up,
       // whichever pose is kept (the pooled one unless it lost inliers).
@@ -494,6 +517,19 @@ nlohmann::json VisionResultJson(const Map& map, const Shot& shot, const VisionRe
   vision["reason"] = result.reason;
   vision["image_size"] = {result.width, result.height};
   vision["intrinsics_source"] = shot.intrinsics_source;
+  if (posed) {
+    const RefinedIntrinsics& refined = result.places.front().intrinsics;
+    nlohmann::json intrinsics = {{"refined", refined.refined},
+                                 {"fx", refined.camera.fx},
+                                 {"fy", refined.camera.fy},
+                                 {"distortion", refined.camera.distortion}};
+    if (refined.refined) {
+      intrinsics["focal_scale"] = refined.focal_scale;
+      intrinsics["focal_sigma"] = refined.focal_sigma;
+      intrinsics["k1_sigma"] = refined.k1_sigma;
+    }
+    vision["intrinsics"] = intrinsics;
+  }
   vision["detection_scale"] = result.detection_scale;
   vision["features"] = result.num_features;
   vision["matches"] = result.num_matches;

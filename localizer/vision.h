@@ -79,6 +79,23 @@ struct VisionOptions {
   // (for comparison; after `mapper align` it is the RMS over every common
   // key frame, no longer over the inliers alone as before format 1.1).
   bool key_frame_registration_errors = true;
+  // Self-calibration of a shot whose intrinsics are not from a file
+  // (RefinePoseAndIntrinsics): k1 refined with each place's pose, and the
+  // focal length too where it is a guess (the map's camera or the 60-degree
+  // default), under Gaussian priors about the shot's camera.
+  // An EXIF focal length is held (exif_focal_sigma 0): the sample's 25
+  // placed shots (EXIF exact, k1 -0.05 rendered, `localizer vision` on the
+  // quick every-frame map, aligned) had a median centre error of 0.160 m
+  // and a 95th percentile of 0.365 m with the intrinsics as given; 0.101
+  // and 0.320 m with k1 refined (to -0.044 ... -0.057) and the focal length
+  // held; 0.124 and 0.412 m with the focal length refined too at sigma 2%,
+  // which bent one shot's by 7.6% (6 sigmas) to the map's own errors and
+  // moved it 1.04 m. k1 of a phone's processed photo is within a few tenths
+  // of 0.
+  bool refine_intrinsics = true;
+  double exif_focal_sigma = 0.0;      // relative; 0 holds it
+  double guessed_focal_sigma = 0.15;  // intrinsics from the map's camera or the default
+  double k1_sigma = 0.1;
   uint64_t seed = 1;
 
   void Check() const;  // throws ConfigError naming the field
@@ -100,6 +117,8 @@ struct VisualPlace {
   // observation (so the frames that see most of it count most), or the map's
   // registration_rms squared where none of them has one.
   double registration_variance = 0.0;
+  // The shot's camera as this pose refined it (refined = false: as given).
+  RefinedIntrinsics intrinsics;
 
   double retrieval_probability() const { return std::exp(log_retrieval_mass); }
 };
@@ -168,7 +187,10 @@ class VisionLocalizer {
   VisualPlace PosePlace(const Camera& camera, const std::vector<Keypoint>& keypoints,
                         const std::vector<LandmarkMatch>& matches,
                         const std::vector<char>& in_place, const AbsolutePoseOptions& pose,
-                        uint64_t seed) const;
+                        const IntrinsicsPrior* prior, uint64_t seed) const;
+  // The prior of a shot's intrinsics, or nullopt when they are calibrated
+  // (from a file) or refine_intrinsics is off.
+  std::optional<IntrinsicsPrior> PriorOf(const Shot& shot) const;
   // VisualPlace::registration_variance of a place with these inliers.
   double RegistrationVariance(const std::vector<size_t>& landmarks) const;
 

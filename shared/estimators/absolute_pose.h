@@ -102,6 +102,48 @@ AbsolutePoseResult EstimateAbsolutePose(const std::vector<Eigen::Vector3d>& bear
                                         const std::vector<Eigen::Vector3d>& points_in_world,
                                         double focal_length_px, const AbsolutePoseOptions& options);
 
+// Priors of a camera whose intrinsics are not calibrated (a phone's EXIF
+// focal length, a field-of-view default, another camera's), for
+// RefinePoseAndIntrinsics: Gaussian about the camera's own values.
+struct IntrinsicsPrior {
+  double focal_sigma = 0.02;  // relative, of fx and fy (refined by one factor); 0 holds them
+  double k1_sigma = 0.1;      // of OpenCV's k1 (normalized units)
+  int max_rounds = 3;         // refinements while the re-selected inliers change
+
+  void Check() const;  // ConfigError naming the field
+};
+
+struct RefinedIntrinsics {
+  bool refined = false;      // false: the pose and the camera are as they were
+  Camera camera;             // with the refined fx, fy and k1 (4 coefficients at least)
+  double focal_scale = 1.0;  // refined fx / the prior's
+  // Posterior sigmas (the prior's where the inliers say nothing).
+  double focal_sigma = std::numeric_limits<double>::quiet_NaN();  // relative
+  double k1_sigma = std::numeric_limits<double>::quiet_NaN();
+};
+
+// Self-calibration of a single shot: refines result->cam_from_world together
+// with one factor on fx and fy and k1 of `camera` (its other coefficients
+// held), on result's inliers, with the robust loss of `options` and the
+// priors as two more residuals; the inliers are re-selected with the refined
+// camera (options.ransac.max_error) and the refinement repeated while they
+// change. The covariance is of all 8 parameters from the Jacobian at the
+// optimum (pixel sigma re-estimated from the inliers over 2n - 8 degrees of
+// freedom, or options.pixel_sigma_px), and result's 6x6 and centre
+// covariances become its pose block: the marginal over the intrinsics, so
+// that the focal length's trade with depth widens the pose where the data
+// cannot tell them apart. An uncalibrated camera's error otherwise goes
+// into the pose unseen: barrel distortion of k1 = -0.05 pushes a phone's
+// centre back by 2-3% of the scene depth.
+// Leaves `result` untouched (refined = false) when it is not a success,
+// has fewer than 8 inliers, or the solve or its covariance fails.
+RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
+                                          const std::vector<Eigen::Vector2d>& pixels,
+                                          const std::vector<Eigen::Vector3d>& points_in_world,
+                                          const IntrinsicsPrior& prior,
+                                          const AbsolutePoseOptions& options,
+                                          AbsolutePoseResult* result);
+
 // The camera centre's covariance in the world frame from the pose's
 // (conventions above).
 Eigen::Matrix3d CenterCovarianceInWorld(const Rigid3d& cam_from_world,

@@ -373,6 +373,112 @@ TEST(AbsolutePoseTest, DegenerateInputIsUnsuccessfulWithAReason) {
   EXPECT_EQ(random_pixels.num_trials, 2000);
 }
 
+// A shot whose camera has k1 = -0.05 and a focal length 3% longer than the
+// prior's, posed with the prior's pinhole: the refinement recovers both. 200
+// points at 1-10 m, 0.5 px noise, the 75-degree image of ProblemCamera
+// (barrel distortion moves its corners by up to 23 px, so RANSAC's threshold
+// is 30 px here). Tolerances: the estimates within 5 of their posterior
+// sigmas (and k1 within 0.005, the focal length within 0.5%); the centre
+// error whitened by the marginal covariance is chi^2(3), below 16.3 with
+// p = 0.999; the refined centre at least 5 times nearer than the pinhole's.
+TEST(AbsolutePoseTest, RefinePoseAndIntrinsicsRecoversK1AndTheFocalLength) {
+  Random random = testing::TestRandom();
+  Camera truth = ProblemCamera();
+  truth.fx = truth.fy = 1.03 * kFocalPx;
+  truth.distortion = {-0.05, 0.0, 0.0, 0.0};
+  AbsolutePoseOptions options = PoseOptions();
+  options.ransac.max_error = 30.0;
+  IntrinsicsPrior prior;
+  prior.focal_sigma = 0.05;
+  prior.k1_sigma = 0.1;
+  for (int trial = 0; trial < 5; ++trial) {
+    const PoseProblem problem = MakePoseProblem(ProblemOptions(200, 0.0, 0.0), &random);
+    std::vector<Eigen::Vector2d> pixels;
+    for (const Eigen::Vector3d& point : problem.points_in_world) {
+      pixels.push_back(truth.Project(problem.cam_from_world * point) +
+                       Eigen::Vector2d(random.Normal(0.0, 0.5), random.Normal(0.0, 0.5)));
+    }
+    AbsolutePoseResult result =
+        EstimateAbsolutePose(ProblemCamera(), pixels, problem.points_in_world, options);
+    ASSERT_TRUE(result.success) << result.reason;
+    const double pinhole_error = CenterError(problem.cam_from_world, result.cam_from_world);
+    const RefinedIntrinsics refined = RefinePoseAndIntrinsics(
+        ProblemCamera(), pixels, problem.points_in_world, prior, options, &result);
+    ASSERT_TRUE(refined.refined);
+    ASSERT_TRUE(result.has_covariance);
+    EXPECT_EQ(result.num_inliers, 200u);
+    EXPECT_NEAR(refined.camera.distortion[0], -0.05, std::min(0.005, 5.0 * refined.k1_sigma));
+    EXPECT_NEAR(refined.focal_scale, 1.03, std::min(0.005 * 1.03, 5.0 * refined.focal_sigma));
+    EXPECT_DOUBLE_EQ(refined.camera.fx, refined.focal_scale * kFocalPx);
+    EXPECT_NEAR(result.rms_error_px, 0.5 * std::sqrt(2.0), 0.15);
+    const Eigen::Vector3d error =
+        CameraCenterInWorld(result.cam_from_world) - CameraCenterInWorld(problem.cam_from_world);
+    EXPECT_LT(error.dot(result.center_covariance_in_world.ldlt().solve(error)), 16.3);
+    EXPECT_LT(5.0 * error.norm(), pinhole_error);
+    std::printf(
+        "trial %d: k1 %.4f (sigma %.4f), focal x %.4f (sigma %.4f), centre error %.4f m "
+        "(pinhole %.4f m)\n",
+        trial, refined.camera.distortion[0], refined.k1_sigma, refined.focal_scale,
+        refined.focal_sigma, error.norm(), pinhole_error);
+  }
+}
+
+// A held focal length (sigma 0) stays as given; the marginal covariance of a
+// refined one is wider than the held one's, as the focal length trades with depth.
+TEST(AbsolutePoseTest, RefinePoseAndIntrinsicsHoldsAZeroSigmaFocalLength) {
+  Random random = testing::TestRandom();
+  const PoseProblem problem = MakePoseProblem(ProblemOptions(100, 0.5, 0.0), &random);
+  const AbsolutePoseOptions options = PoseOptions();
+  const AbsolutePoseResult posed =
+      EstimateAbsolutePose(ProblemCamera(), problem.pixels, problem.points_in_world, options);
+  ASSERT_TRUE(posed.success) << posed.reason;
+  IntrinsicsPrior prior;
+  prior.focal_sigma = 0.0;
+  AbsolutePoseResult held = posed;
+  const RefinedIntrinsics k1_only = RefinePoseAndIntrinsics(
+      ProblemCamera(), problem.pixels, problem.points_in_world, prior, options, &held);
+  ASSERT_TRUE(k1_only.refined);
+  EXPECT_EQ(k1_only.camera.fx, kFocalPx);
+  EXPECT_EQ(k1_only.focal_sigma, 0.0);
+  EXPECT_LT(std::abs(k1_only.camera.distortion[0]), 5.0 * k1_only.k1_sigma);
+  prior.focal_sigma = 0.1;
+  AbsolutePoseResult free = posed;
+  const RefinedIntrinsics both = RefinePoseAndIntrinsics(
+      ProblemCamera(), problem.pixels, problem.points_in_world, prior, options, &free);
+  ASSERT_TRUE(both.refined);
+  EXPECT_GT(free.center_covariance_in_world.trace(), held.center_covariance_in_world.trace());
+  EXPECT_GE(held.center_covariance_in_world.trace(), posed.center_covariance_in_world.trace());
+}
+
+// An unsuccessful pose, too few inliers or a bad prior: nothing changes, or ConfigError.
+TEST(AbsolutePoseTest, RefinePoseAndIntrinsicsLeavesAFailureAlone) {
+  Random random = testing::TestRandom();
+  const PoseProblem problem = MakePoseProblem(ProblemOptions(20, 0.5, 0.0), &random);
+  AbsolutePoseResult failed;
+  failed.inlier_mask.assign(problem.pixels.size(), 1);
+  failed.num_inliers = problem.pixels.size();
+  const RefinedIntrinsics none = RefinePoseAndIntrinsics(
+      ProblemCamera(), problem.pixels, problem.points_in_world, {}, PoseOptions(), &failed);
+  EXPECT_FALSE(none.refined);
+  EXPECT_FALSE(failed.has_covariance);
+  EXPECT_EQ(none.camera.fx, kFocalPx);
+  AbsolutePoseResult few =
+      EstimateAbsolutePose(ProblemCamera(), problem.pixels, problem.points_in_world, PoseOptions());
+  ASSERT_TRUE(few.success);
+  few.num_inliers = 7;
+  const Rigid3d before = few.cam_from_world;
+  EXPECT_FALSE(RefinePoseAndIntrinsics(ProblemCamera(), problem.pixels, problem.points_in_world, {},
+                                       PoseOptions(), &few)
+                   .refined);
+  EXPECT_EQ(few.cam_from_world.translation, before.translation);
+  const auto expect_error = [](auto change, const char* field) {
+    testing::ExpectCheckFails<IntrinsicsPrior>(change, field);
+  };
+  expect_error([](IntrinsicsPrior& o) { o.focal_sigma = -0.1; }, "focal_sigma");
+  expect_error([](IntrinsicsPrior& o) { o.k1_sigma = 0.0; }, "k1_sigma");
+  expect_error([](IntrinsicsPrior& o) { o.max_rounds = 0; }, "max_rounds");
+}
+
 TEST(AbsolutePoseTest, BadInputAndOptionsThrow) {
   const Camera camera = ProblemCamera();
   const std::vector<Eigen::Vector2d> pixels(5, Eigen::Vector2d::Zero());
