@@ -133,8 +133,9 @@ struct RefinedIntrinsics {
 // covariances become its pose block: the marginal over the intrinsics, so
 // that the focal length's trade with depth widens the pose where the data
 // cannot tell them apart. An uncalibrated camera's error otherwise goes
-// into the pose unseen: barrel distortion of k1 = -0.05 pushes a phone's
-// centre back by 2-3% of the scene depth.
+// into the pose unseen: with the barrel distortion of k1 = -0.05 taken for
+// a pinhole, 22 of the sample scene's 25 placed shots sat behind their true
+// centre along the optical axis, by up to 0.29 m at 4 to 32 m.
 // Leaves `result` untouched (refined = false) when it is not a success,
 // has fewer than 8 inliers, or the solve or its covariance fails.
 RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
