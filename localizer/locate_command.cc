@@ -41,7 +41,9 @@ void AddLocateCommand(CLI::App& app, LocateCommand& c) {
                      "Shots CSV: image [, report_id, track_id, time_s]; a shot goes with the "
                      "report of its report_id");
   locate->add_option("--intrinsics", c.intrinsics_path,
-                     "The shots' intrinsics (OpenCV YAML/JSON); default: EXIF, else the map's");
+                     "The shots' intrinsics (OpenCV YAML/JSON); default: EXIF, else the map's "
+                     "camera, else a 60-degree field of view, refined with the pose (k1, and "
+                     "the focal length unless from EXIF)");
   AddMaxImagePixelsOption(*locate, c.max_image_pixels);
   locate->add_option("--model", c.model_path,
                      "Radio model file; default: the fingerprint's, else log-distance P0 15 dBm, "

@@ -60,7 +60,9 @@ void AddVisionCommand(CLI::App& app, VisionCommand& c) {
   vision->add_option("--shots", c.shots_path, "Shots CSV: image [, report_id, track_id, time_s]");
   vision->add_option("--intrinsics", c.intrinsics_path,
                      "The shots' intrinsics (OpenCV YAML/JSON); default: EXIF, else the map's "
-                     "camera when the aspect ratio agrees, else a 60-degree field of view");
+                     "camera when the aspect ratio agrees, else a 60-degree field of view; "
+                     "all but these refined with the pose (k1, and the focal length unless "
+                     "from EXIF)");
   vision->add_option("-o,--output", c.output, "Result file (written atomically); default stdout");
   AddMaxImagePixelsOption(*vision, c.max_image_pixels);
   vision

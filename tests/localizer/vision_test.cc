@@ -160,6 +160,68 @@ TEST_F(VisionTest, SameShotSameSeedSameResult) {
   EXPECT_EQ(a.places.front().pose.num_inliers, b.places.front().pose.num_inliers);
 }
 
+// `shot` as a lens of OpenCV coefficients `distortion` (on the shot's camera)
+// would have taken it: each output pixel samples the pinhole image where its
+// undistorted ray lands.
+Shot Distorted(const Shot& shot, const std::vector<double>& distortion) {
+  Camera lens = shot.camera;
+  lens.distortion = distortion;
+  cv::Mat map_x(shot.image.size(), CV_32FC1);
+  cv::Mat map_y(shot.image.size(), CV_32FC1);
+  for (int y = 0; y < shot.image.rows; ++y) {
+    for (int x = 0; x < shot.image.cols; ++x) {
+      const Eigen::Vector2d normalized = lens.PixelToNormalized({x, y});
+      map_x.at<float>(y, x) = static_cast<float>(shot.camera.fx * normalized.x() + shot.camera.cx);
+      map_y.at<float>(y, x) = static_cast<float>(shot.camera.fy * normalized.y() + shot.camera.cy);
+    }
+  }
+  Shot out = shot;
+  cv::remap(shot.image, out.image, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+            cv::Scalar(128, 128, 128));
+  return out;
+}
+
+// A shot through barrel distortion (k1 = -0.05, the simulator's lens) with
+// a pinhole EXIF camera: k1 is refined with the pose and the focal length
+// held; from a file the camera is taken as it is. Tolerances from this
+// plane at 5 m (0.12 mm with an exact camera, above): k1 within 0.005, the
+// refined centre within 2 mm as with an exact camera, and at least twice
+// nearer than the pinhole's (measured below).
+TEST_F(VisionTest, RefinesTheDistortionOfAShotWithoutCalibration) {
+  const Rigid3d truth = ShotPose();
+  Shot shot = Distorted(RenderShot(texture_, truth), {-0.05, 0.0, 0.0, 0.0});
+  const auto error = [&](const VisionResult& result) {
+    return (result.position_in_map - CameraCenterInWorld(truth)).norm();
+  };
+  const VisionResult from_file = VisionLocalizer(map_, VisionOptions()).Localize(shot);
+  ASSERT_TRUE(from_file.accepted) << from_file.reason;
+  EXPECT_FALSE(from_file.places.front().intrinsics.refined);
+
+  shot.intrinsics_source = "exif";
+  const VisionResult refined = VisionLocalizer(map_, VisionOptions()).Localize(shot);
+  ASSERT_TRUE(refined.accepted) << refined.reason;
+  const RefinedIntrinsics& intrinsics = refined.places.front().intrinsics;
+  ASSERT_TRUE(intrinsics.refined);
+  EXPECT_NEAR(intrinsics.camera.distortion[0], -0.05, 0.005);
+  EXPECT_EQ(intrinsics.camera.fx, shot.camera.fx);
+  EXPECT_EQ(intrinsics.focal_sigma, 0.0);
+  std::cout << "[ measured ] distorted plane shot: k1 " << intrinsics.camera.distortion[0]
+            << " (sigma " << intrinsics.k1_sigma << "), centre error " << error(refined) * 1000.0
+            << " mm refined, " << error(from_file) * 1000.0 << " mm as a pinhole\n";
+  EXPECT_LT(error(refined), 0.002);
+  EXPECT_LT(2.0 * error(refined), error(from_file));
+  const nlohmann::json json = VisionResultJson(map_, shot, refined, nullptr);
+  EXPECT_TRUE(json["vision"]["intrinsics"]["refined"].get<bool>());
+  EXPECT_NEAR(json["vision"]["intrinsics"]["distortion"][0].get<double>(), -0.05, 0.005);
+
+  VisionOptions off;
+  off.refine_intrinsics = false;
+  const VisionResult as_given = VisionLocalizer(map_, off).Localize(shot);
+  ASSERT_TRUE(as_given.accepted) << as_given.reason;
+  EXPECT_FALSE(as_given.places.front().intrinsics.refined);
+  EXPECT_EQ(as_given.position_in_map, from_file.position_in_map);
+}
+
 TEST_F(VisionTest, RejectsAShotOfAnotherPlace) {
   const VisionLocalizer localizer(map_, VisionOptions());
   const VisionResult result = localizer.Localize(RenderShot(Texture(99), ShotPose()));
