@@ -12,7 +12,9 @@
 //              covisible neighbours; a place's retrieval mass is the sum of
 //              its key frames' retrieval probabilities
 //   pose       per candidate place: P3P RANSAC on that place's 2D-3D matches, robust
-//              refinement and the 6x6 covariance (shared/estimators); two
+//              refinement (with the shot's k1, and its focal length when it is
+//              a guess, unless its intrinsics came from a file) and the 6x6
+//              covariance (shared/estimators); two
 //              places sharing at least `same_place_overlap` of the smaller
 //              one's inlier landmarks are one place (their matches pooled,
 //              the pose estimated again)

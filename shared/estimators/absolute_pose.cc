@@ -699,7 +699,6 @@ RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
   if (!(sigma_px > 0.0)) sigma_px = result->rms_error_px;
   if (!(sigma_px > 0.0)) sigma_px = 1.0;
   const bool hold_focal = prior.focal_sigma == 0.0;
-  std::vector<size_t> inliers;
   for (int round = 0; round < prior.max_rounds; ++round) {
     ceres::Problem problem;
     Eigen::Vector3d omega = Eigen::Vector3d::Zero();
@@ -755,7 +754,7 @@ RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
     if (!changed) break;
   }
   // The covariance at the optimum (omega = 0 about the refined rotation).
-  inliers.clear();
+  std::vector<size_t> inliers;
   for (size_t i = 0; i < mask.size(); ++i) {
     if (mask[i]) inliers.push_back(i);
   }

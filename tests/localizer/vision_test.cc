@@ -18,6 +18,7 @@
 #include "shared/features/grid_sift.h"
 #include "shared/features/signature.h"
 #include "shared/util/error.h"
+#include "tests/helpers/expect_input_error.h"
 #include "tools/sim/synthetic_scene.h"
 
 namespace bimodal {
@@ -213,6 +214,13 @@ TEST_F(VisionTest, RefinesTheDistortionOfAShotWithoutCalibration) {
   const nlohmann::json json = VisionResultJson(map_, shot, refined, nullptr);
   EXPECT_TRUE(json["vision"]["intrinsics"]["refined"].get<bool>());
   EXPECT_NEAR(json["vision"]["intrinsics"]["distortion"][0].get<double>(), -0.05, 0.005);
+
+  const auto expect_error = [](auto change, const char* field) {
+    testing::ExpectCheckFails<VisionOptions>(change, field);
+  };
+  expect_error([](VisionOptions& o) { o.exif_focal_sigma = -0.01; }, "exif_focal_sigma");
+  expect_error([](VisionOptions& o) { o.guessed_focal_sigma = 0.0; }, "guessed_focal_sigma");
+  expect_error([](VisionOptions& o) { o.k1_sigma = std::nan(""); }, "k1_sigma");
 
   VisionOptions off;
   off.refine_intrinsics = false;
