@@ -395,8 +395,8 @@ TEST(AbsolutePoseTest, RefinePoseAndIntrinsicsRecoversK1AndTheFocalLength) {
     const PoseProblem problem = MakePoseProblem(ProblemOptions(200, 0.0, 0.0), &random);
     std::vector<Eigen::Vector2d> pixels;
     for (const Eigen::Vector3d& point : problem.points_in_world) {
-      pixels.push_back(truth.Project(problem.cam_from_world * point) +
-                       Eigen::Vector2d(random.Normal(0.0, 0.5), random.Normal(0.0, 0.5)));
+      pixels.emplace_back(truth.Project(problem.cam_from_world * point) +
+                          Eigen::Vector2d(random.Normal(0.0, 0.5), random.Normal(0.0, 0.5)));
     }
     AbsolutePoseResult result =
         EstimateAbsolutePose(ProblemCamera(), pixels, problem.points_in_world, options);
