@@ -13,7 +13,10 @@
 //            Levenberg-Marquardt on the inliers.
 // Ours: Lambda Twist on 3 points + 1 to disambiguate, LO-RANSAC, Ceres
 // refinement with a Huber loss, and the covariance (default options);
-// "no_refine" skips Ceres and the covariance.
+// "no_refine" skips Ceres and the covariance; "self_calibrated" adds the
+// localizer's refinement of k1 with the pose (RefinePoseAndIntrinsics, the
+// focal length held) on these pinhole problems: its cost, and that it costs
+// no accuracy where there is no distortion.
 //
 // Counters (over one pass on all problems of the ratio, outside the timing):
 // median camera-centre error (m), median rotation error (deg), median
@@ -87,7 +90,9 @@ struct Outcome {
   int num_inliers = 0;
 };
 
-Outcome RunOurs(const Correspondences& c, bool refine) {
+// `self_calibrate`: then RefinePoseAndIntrinsics as the localizer runs it
+// on an EXIF shot (k1 refined, sigma 0.1; the focal length held).
+Outcome RunOurs(const Correspondences& c, bool refine, bool self_calibrate = false) {
   AbsolutePoseOptions options;
   options.ransac.max_error = kThresholdPx;
   options.ransac.confidence = kConfidence;
@@ -95,8 +100,14 @@ Outcome RunOurs(const Correspondences& c, bool refine) {
   options.refine = refine;
   options.estimate_covariance = refine;
   static const Camera camera = BenchCamera();
-  const AbsolutePoseResult result =
+  AbsolutePoseResult result =
       EstimateAbsolutePose(camera, c.problem.pixels, c.problem.points_in_world, options);
+  if (self_calibrate) {
+    IntrinsicsPrior prior;
+    prior.focal_sigma = 0.0;
+    RefinePoseAndIntrinsics(camera, c.problem.pixels, c.problem.points_in_world, prior, options,
+                            &result);
+  }
   return {result.success, result.cam_from_world, static_cast<int>(result.num_inliers)};
 }
 
@@ -173,6 +184,9 @@ void TimeEstimates(benchmark::State& state, Run run) {
 void BM_PnPRansac_Ours(benchmark::State& state) {
   TimeEstimates(state, [](const Correspondences& c) { return RunOurs(c, true); });
 }
+void BM_PnPRansac_OursSelfCalibrated(benchmark::State& state) {
+  TimeEstimates(state, [](const Correspondences& c) { return RunOurs(c, true, true); });
+}
 void BM_PnPRansac_OursNoRefine(benchmark::State& state) {
   TimeEstimates(state, [](const Correspondences& c) { return RunOurs(c, false); });
 }
@@ -193,6 +207,7 @@ void Ratios(benchmark::internal::Benchmark* benchmark) {
 }
 
 BENCHMARK(BM_PnPRansac_Ours)->Apply(Ratios);
+BENCHMARK(BM_PnPRansac_OursSelfCalibrated)->Apply(Ratios);
 BENCHMARK(BM_PnPRansac_OursNoRefine)->Apply(Ratios);
 BENCHMARK(BM_PnPRansac_OpenCvP3P)->Apply(Ratios);
 BENCHMARK(BM_PnPRansac_OpenCvAP3P)->Apply(Ratios);
