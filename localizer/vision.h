@@ -89,11 +89,10 @@ struct VisionOptions {
   // placed shots (EXIF exact, k1 -0.05 rendered, `localizer vision` on the
   // quick every-frame map, aligned) had a median centre error of 0.160 m
   // and a 95th percentile of 0.365 m with the intrinsics as given; 0.101
-  // and 0.320 m with k1 refined (to -0.044 ... -0.057) and the focal length
-  // held; 0.124 and 0.412 m with the focal length refined too at sigma 2%,
-  // which bent one shot's by 7.6% (6 sigmas) to the map's own errors and
-  // moved it 1.04 m. k1 of a phone's processed photo is within a few tenths
-  // of 0.
+  // and 0.320 m with k1 refined (median -0.047, quartiles -0.049 and
+  // -0.045, extremes -0.072 and -0.015) and the focal length held; 0.124 and 0.412 m with the focal
+  // length refined too at sigma 2%, which bent one shot's by 7.6% (6 sigmas) to the map's own
+  // errors and moved it 1.04 m. k1 of a phone's processed photo is within a few tenths of 0.
   bool refine_intrinsics = true;
   double exif_focal_sigma = 0.0;      // relative; 0 holds it
   double guessed_focal_sigma = 0.15;  // intrinsics from the map's camera or the default

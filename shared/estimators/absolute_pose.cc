@@ -683,8 +683,11 @@ RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
   options.Check();
   RefinedIntrinsics refined;
   refined.camera = camera;
-  constexpr size_t kMinInliers = 8;
-  if (!result->success || result->num_inliers < kMinInliers ||
+  // The result keeps its success: as many inliers as the pose needed, and
+  // at least the 8 parameters'.
+  const size_t min_inliers =
+      std::max<size_t>(8, static_cast<size_t>(std::max(options.min_num_inliers, 0)));
+  if (!result->success || result->num_inliers < min_inliers ||
       result->inlier_mask.size() != pixels.size()) {
     return refined;
   }
@@ -700,6 +703,9 @@ RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
   if (!(sigma_px > 0.0)) sigma_px = 1.0;
   const bool hold_focal = prior.focal_sigma == 0.0;
   for (int round = 0; round < prior.max_rounds; ++round) {
+    if (static_cast<size_t>(std::count(mask.begin(), mask.end(), 1)) < min_inliers) {
+      return RefinedIntrinsics{false, camera};
+    }
     ceres::Problem problem;
     Eigen::Vector3d omega = Eigen::Vector3d::Zero();
     const double scale = options.refine_loss_scale_px;
@@ -707,15 +713,12 @@ RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
         options.refine_loss == RobustLoss::kCauchy
             ? static_cast<ceres::LossFunction*>(new ceres::CauchyLoss(scale))
             : new ceres::HuberLoss(scale);
-    size_t count = 0;
     for (size_t i = 0; i < pixels.size(); ++i) {
       if (!mask[i]) continue;
       problem.AddResidualBlock(new PoseIntrinsicsCost(new PoseIntrinsicsResidual(
                                    camera, rotation * points_in_world[i], pixels[i])),
                                loss, omega.data(), translation.data(), intrinsics.data());
-      ++count;
     }
-    if (count < kMinInliers) return RefinedIntrinsics{false, camera};
     if (hold_focal) {
       problem.SetManifold(intrinsics.data(), new ceres::SubsetManifold(2, {0}));
     } else {
@@ -740,17 +743,31 @@ RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
     const double angle = omega.norm();
     if (angle > 0.0) rotation = Eigen::AngleAxisd(angle, omega / angle) * rotation;
     rotation.normalize();
-    // Re-select the inliers with the refined camera.
+    // Re-select the inliers with the refined camera, and re-estimate the
+    // pixel sigma the priors are weighed against (the given camera's
+    // residuals hold the very distortion being estimated): again while
+    // either changes.
     const Camera current = WithIntrinsics(camera, intrinsics);
     std::vector<char> next(pixels.size(), 0);
+    double sum_squares = 0.0;
+    size_t count = 0;
     for (size_t i = 0; i < pixels.size(); ++i) {
       const Eigen::Vector3d in_cam = rotation * points_in_world[i] + translation;
-      next[i] = in_cam.z() > 0.0 && (current.Project(in_cam) - pixels[i]).squaredNorm() < threshold2
-                    ? 1
-                    : 0;
+      if (!(in_cam.z() > 0.0)) continue;
+      const double error2 = (current.Project(in_cam) - pixels[i]).squaredNorm();
+      if (!(error2 < threshold2)) continue;
+      next[i] = 1;
+      sum_squares += error2;
+      ++count;
     }
-    const bool changed = next != mask;
+    const double free_parameters = hold_focal ? 7.0 : 8.0;
+    const double next_sigma_px =
+        options.pixel_sigma_px > 0.0 || !(2.0 * static_cast<double>(count) > free_parameters)
+            ? sigma_px
+            : std::sqrt(sum_squares / (2.0 * static_cast<double>(count) - free_parameters));
+    const bool changed = next != mask || std::abs(next_sigma_px - sigma_px) > 0.1 * sigma_px;
     mask = std::move(next);
+    sigma_px = next_sigma_px;
     if (!changed) break;
   }
   // The covariance at the optimum (omega = 0 about the refined rotation).
@@ -758,7 +775,7 @@ RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
   for (size_t i = 0; i < mask.size(); ++i) {
     if (mask[i]) inliers.push_back(i);
   }
-  if (inliers.size() < kMinInliers) return RefinedIntrinsics{false, camera};
+  if (inliers.size() < min_inliers) return RefinedIntrinsics{false, camera};
   Matrix8d information = Matrix8d::Zero();
   double sum_squares = 0.0;
   const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
@@ -778,7 +795,7 @@ RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
     information.noalias() += jacobian.transpose() * jacobian;
     sum_squares += residual.squaredNorm();
   }
-  const double dof = 2.0 * static_cast<double>(inliers.size()) - 8.0;
+  const double dof = 2.0 * static_cast<double>(inliers.size()) - (hold_focal ? 7.0 : 8.0);
   const double sigma2 = options.pixel_sigma_px > 0.0
                             ? options.pixel_sigma_px * options.pixel_sigma_px
                             : sum_squares / dof;

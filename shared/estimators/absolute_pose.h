@@ -129,15 +129,16 @@ struct RefinedIntrinsics {
 // camera (options.ransac.max_error) and the refinement repeated while they
 // change. The covariance is of all 8 parameters from the Jacobian at the
 // optimum (pixel sigma re-estimated from the inliers over 2n - 8 degrees of
-// freedom, or options.pixel_sigma_px), and result's 6x6 and centre
-// covariances become its pose block: the marginal over the intrinsics, so
-// that the focal length's trade with depth widens the pose where the data
-// cannot tell them apart. An uncalibrated camera's error otherwise goes
-// into the pose unseen: with the barrel distortion of k1 = -0.05 taken for
-// a pinhole, 22 of the sample scene's 25 placed shots sat behind their true
-// centre along the optical axis, by up to 0.29 m at 4 to 32 m.
-// Leaves `result` untouched (refined = false) when it is not a success,
-// has fewer than 8 inliers, or the solve or its covariance fails.
+// freedom, 2n - 7 with the focal length held, or options.pixel_sigma_px), and result's 6x6 and
+// centre covariances become its pose block: the marginal over the intrinsics, so that the focal
+// length's trade with depth widens the pose where the data cannot tell them apart. An uncalibrated
+// camera's error otherwise goes into the pose unseen: with the barrel distortion of k1 = -0.05
+// taken for a pinhole, 22 of the sample scene's 25 placed shots sat behind their true centre along
+// the optical axis, by up to 0.29 m at 4 to 32 m. The priors are weighed against the pixel sigma of
+// the inliers, re-estimated after each round (another round while it changes by more than 10%), or
+// options.pixel_sigma_px. Leaves `result` untouched (refined = false) when it is not a success, has
+// or keeps fewer than max(8, options.min_num_inliers) inliers, or the solve or its covariance
+// fails.
 RefinedIntrinsics RefinePoseAndIntrinsics(const Camera& camera,
                                           const std::vector<Eigen::Vector2d>& pixels,
                                           const std::vector<Eigen::Vector3d>& points_in_world,

@@ -15,8 +15,9 @@
 // refinement with a Huber loss, and the covariance (default options);
 // "no_refine" skips Ceres and the covariance; "self_calibrated" adds the
 // localizer's refinement of k1 with the pose (RefinePoseAndIntrinsics, the
-// focal length held) on these pinhole problems: its cost, and that it costs
-// no accuracy where there is no distortion.
+// focal length held) on these pinhole problems: its cost in time, and in
+// accuracy where there is no distortion to find (a free k1 takes up some
+// of the noise: the median centre error was 7 to 28% larger when added).
 //
 // Counters (over one pass on all problems of the ratio, outside the timing):
 // median camera-centre error (m), median rotation error (deg), median

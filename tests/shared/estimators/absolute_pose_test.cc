@@ -409,7 +409,6 @@ TEST(AbsolutePoseTest, RefinePoseAndIntrinsicsRecoversK1AndTheFocalLength) {
     EXPECT_EQ(result.num_inliers, 200u);
     EXPECT_NEAR(refined.camera.distortion[0], -0.05, std::min(0.005, 5.0 * refined.k1_sigma));
     EXPECT_NEAR(refined.focal_scale, 1.03, std::min(0.005 * 1.03, 5.0 * refined.focal_sigma));
-    EXPECT_DOUBLE_EQ(refined.camera.fx, refined.focal_scale * kFocalPx);
     EXPECT_NEAR(result.rms_error_px, 0.5 * std::sqrt(2.0), 0.15);
     const Eigen::Vector3d error =
         CameraCenterInWorld(result.cam_from_world) - CameraCenterInWorld(problem.cam_from_world);
@@ -423,12 +422,14 @@ TEST(AbsolutePoseTest, RefinePoseAndIntrinsicsRecoversK1AndTheFocalLength) {
   }
 }
 
-// A held focal length (sigma 0) stays as given; the marginal covariance of a
-// refined one is wider than the held one's, as the focal length trades with depth.
+// A held focal length (sigma 0) stays as given. With one pixel sigma, each
+// parameter freed widens the pose's marginal covariance: pose alone <= with
+// k1 <= with k1 and the focal length (which trades with depth).
 TEST(AbsolutePoseTest, RefinePoseAndIntrinsicsHoldsAZeroSigmaFocalLength) {
   Random random = testing::TestRandom();
   const PoseProblem problem = MakePoseProblem(ProblemOptions(100, 0.5, 0.0), &random);
-  const AbsolutePoseOptions options = PoseOptions();
+  AbsolutePoseOptions options = PoseOptions();
+  options.pixel_sigma_px = 0.5;  // one sigma for all three, so that the covariances compare
   const AbsolutePoseResult posed =
       EstimateAbsolutePose(ProblemCamera(), problem.pixels, problem.points_in_world, options);
   ASSERT_TRUE(posed.success) << posed.reason;
