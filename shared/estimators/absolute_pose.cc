@@ -367,6 +367,20 @@ void RefineWithCeres(const Observations& observations, const std::vector<Eigen::
   *pose = Rigid3d(rotation.normalized(), translation);
 }
 
+// The inverse of a symmetric information matrix by its eigenvalues; false
+// when a direction has (next to) none.
+template <int N>
+bool InvertIfObservable(const Eigen::Matrix<double, N, N>& information,
+                        Eigen::Matrix<double, N, N>* inverse) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eigen(information);
+  if (eigen.info() != Eigen::Success) return false;
+  const Eigen::Matrix<double, N, 1>& values = eigen.eigenvalues();  // increasing
+  if (!(values(0) > 1e-12 * values(N - 1))) return false;
+  *inverse =
+      eigen.eigenvectors() * values.cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
+  return true;
+}
+
 // Gauss-Newton covariance sigma^2 (J^T J)^-1 on the inliers at the optimum
 // (the unrobustified Jacobian: inliers are treated as Gaussian).
 template <typename Observations>
@@ -383,13 +397,9 @@ void EstimateCovariance(const Observations& observations,
   const double sigma2 = options.pixel_sigma_px > 0.0
                             ? options.pixel_sigma_px * options.pixel_sigma_px
                             : sum_squares / dof;
-  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(hessian);
-  if (eigen.info() != Eigen::Success) return;
-  const Vector6d& values = eigen.eigenvalues();  // increasing
-  if (!(values(0) > 1e-12 * values(5))) return;  // unobservable direction
-  const Matrix6d& vectors = eigen.eigenvectors();
-  result->covariance_6x6 =
-      sigma2 * vectors * values.cwiseInverse().asDiagonal() * vectors.transpose();
+  Matrix6d inverse;
+  if (!InvertIfObservable(hessian, &inverse)) return;  // an unobservable direction
+  result->covariance_6x6 = sigma2 * inverse;
   result->center_covariance_in_world =
       CenterCovarianceInWorld(result->cam_from_world, result->covariance_6x6);
   result->sigma_px = std::sqrt(sigma2);
@@ -635,20 +645,6 @@ struct IntrinsicPriorResidual {
     return true;
   }
 };
-
-// The inverse of a symmetric information matrix by its eigenvalues; false
-// when a direction has (next to) none.
-template <int N>
-bool InvertIfObservable(const Eigen::Matrix<double, N, N>& information,
-                        Eigen::Matrix<double, N, N>* inverse) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eigen(information);
-  if (eigen.info() != Eigen::Success) return false;
-  const Eigen::Matrix<double, N, 1>& values = eigen.eigenvalues();  // increasing
-  if (!(values(0) > 1e-12 * values(N - 1))) return false;
-  *inverse =
-      eigen.eigenvectors() * values.cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
-  return true;
-}
 
 // `camera` with the focal factor and k1 of `intrinsics` applied.
 Camera WithIntrinsics(const Camera& camera, const Eigen::Vector2d& intrinsics) {
