@@ -1,11 +1,15 @@
 #include "shared/map/binary_io.h"
 
+#include <algorithm>
+#include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <stdexcept>
 #include <utility>
 
 #include "shared/util/error.h"
+#include "shared/util/file.h"
 
 namespace bimodal {
 namespace {
@@ -31,7 +35,91 @@ Unsigned DecodeLittleEndian(const unsigned char* data) {
   return value;
 }
 
+constexpr uint64_t kFileChunkBytes = uint64_t{1} << 20;
+
 }  // namespace
+
+const unsigned char* MemoryByteSource::Get(uint64_t offset, uint64_t size) {
+  if (offset < base_offset_ || size > this->size() - offset) {
+    throw std::out_of_range("MemoryByteSource: bytes outside the buffer");
+  }
+  return reinterpret_cast<const unsigned char*>(bytes_.data()) + (offset - base_offset_);
+}
+
+uint32_t MemoryByteSource::Crc32(uint64_t offset, uint64_t size) {
+  const unsigned char* data = Get(offset, size);
+  return bimodal::Crc32({reinterpret_cast<const char*>(data), static_cast<size_t>(size)});
+}
+
+FileByteSource::FileByteSource(std::string path) : path_(std::move(path)) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path_, error)) {
+    throw IoError(path_, "is a directory, not a file");
+  }
+  in_.open(path_, std::ios::binary);
+  if (!in_) throw IoError(path_, std::string("cannot open for reading: ") + std::strerror(errno));
+  in_.seekg(0, std::ios::end);
+  const std::streamoff end = in_.tellg();
+  if (!in_ || end < 0) throw IoError(path_, "cannot seek: not a regular file");
+  size_ = static_cast<uint64_t>(end);
+}
+
+void FileByteSource::Read(char* data, uint64_t size, uint64_t offset) {
+  in_.read(data, static_cast<std::streamsize>(size));
+  if (static_cast<uint64_t>(in_.gcount()) != size) {
+    throw IoError(path_, "read failed at byte " + std::to_string(offset) +
+                             ": the file is unreadable or shrank while read");
+  }
+}
+
+void FileByteSource::Fill(uint64_t offset, uint64_t size) {
+  if (!no_buffer_ && offset >= buffer_begin_ && offset <= buffer_begin_ + buffer_.size()) {
+    buffer_.erase(0, static_cast<size_t>(offset - buffer_begin_));  // keep what is still ahead
+  } else {
+    buffer_.clear();
+    in_.clear();
+    in_.seekg(static_cast<std::streamoff>(offset));
+    if (!in_) throw IoError(path_, "cannot seek to byte " + std::to_string(offset));
+  }
+  buffer_begin_ = offset;
+  no_buffer_ = false;
+  const size_t held = buffer_.size();
+  const auto wanted =
+      static_cast<size_t>(std::min(std::max(size, kFileChunkBytes), size_ - offset));
+  if (wanted <= held) return;
+  buffer_.resize(wanted);
+  Read(buffer_.data() + held, wanted - held, offset + held);
+}
+
+const unsigned char* FileByteSource::Get(uint64_t offset, uint64_t size) {
+  if (offset > size_ || size > size_ - offset) {
+    throw std::out_of_range("FileByteSource: bytes outside " + path_);
+  }
+  if (no_buffer_ || offset < buffer_begin_ || offset + size > buffer_begin_ + buffer_.size()) {
+    Fill(offset, size);
+  }
+  return reinterpret_cast<const unsigned char*>(buffer_.data()) + (offset - buffer_begin_);
+}
+
+uint32_t FileByteSource::Crc32(uint64_t offset, uint64_t size) {
+  if (offset > size_ || size > size_ - offset) {
+    throw std::out_of_range("FileByteSource: bytes outside " + path_);
+  }
+  buffer_.clear();
+  no_buffer_ = true;  // the stream moves: the next Get seeks
+  in_.clear();
+  in_.seekg(static_cast<std::streamoff>(offset));
+  if (!in_) throw IoError(path_, "cannot seek to byte " + std::to_string(offset));
+  std::string chunk(static_cast<size_t>(std::min(size, kFileChunkBytes)), '\0');
+  uint32_t crc = 0;
+  for (uint64_t done = 0; done < size;) {
+    const auto step = static_cast<size_t>(std::min<uint64_t>(chunk.size(), size - done));
+    Read(chunk.data(), step, offset + done);
+    crc = bimodal::Crc32(std::string_view(chunk.data(), step), crc);
+    done += step;
+  }
+  return crc;
+}
 
 void ByteWriter::U16(uint16_t value) { AppendLittleEndian(value, bytes_); }
 void ByteWriter::U32(uint32_t value) { AppendLittleEndian(value, bytes_); }
@@ -69,13 +157,23 @@ void ByteWriter::String(std::string_view text) {
 
 ByteReader::ByteReader(std::string_view bytes, uint64_t base_offset, std::string origin_name,
                        std::string location)
-    : bytes_(bytes),
-      base_offset_(base_offset),
+    : ByteReader(std::make_shared<MemoryByteSource>(bytes, base_offset), base_offset, bytes.size(),
+                 std::move(origin_name), std::move(location)) {}
+
+ByteReader::ByteReader(std::shared_ptr<ByteSource> source, uint64_t begin, uint64_t size,
+                       std::string origin_name, std::string location)
+    : source_(std::move(source)),
+      begin_(begin),
+      size_(size),
       origin_name_(std::move(origin_name)),
-      location_(std::move(location)) {}
+      location_(std::move(location)) {
+  if (begin > source_->size() || size > source_->size() - begin) {
+    throw std::out_of_range("ByteReader: window outside its source");
+  }
+}
 
 void ByteReader::Fail(const char* field, const std::string& message) const {
-  FailAt(base_offset_ + last_start_, field, message);
+  FailAt(begin_ + last_start_, field, message);
 }
 
 void ByteReader::FailAt(uint64_t offset, const char* field, const std::string& message) const {
@@ -86,15 +184,24 @@ void ByteReader::FailAt(uint64_t offset, const char* field, const std::string& m
   throw InputError(origin_name_, 0, name + field, message);
 }
 
-const unsigned char* ByteReader::Take(uint64_t size, const char* field) {
+uint64_t ByteReader::Advance(uint64_t size, const char* field) {
   last_start_ = position_;
   if (size > remaining()) {
     Fail(field, "truncated: needs " + std::to_string(size) + " bytes, only " +
                     std::to_string(remaining()) + " left");
   }
-  const auto* data = reinterpret_cast<const unsigned char*>(bytes_.data()) + position_;
-  position_ += static_cast<size_t>(size);
-  return data;
+  position_ += size;
+  return last_start_;
+}
+
+const unsigned char* ByteReader::Take(uint64_t size, const char* field) {
+  const uint64_t start = Advance(size, field);
+  return source_->Get(begin_ + start, size);
+}
+
+ByteReader ByteReader::Window(uint64_t size, const char* field, std::string location) {
+  const uint64_t start = Advance(size, field);
+  return {source_, begin_ + start, size, origin_name_, std::move(location)};
 }
 
 uint8_t ByteReader::U8(const char* field) { return *Take(1, field); }

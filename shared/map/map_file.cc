@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstring>
 #include <iterator>
+#include <memory>
+#include <ostream>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -310,34 +313,92 @@ void DecodeBuildInfo(ByteReader& in, Map& map) {
 
 // ---------------------------------------------------------------- sections
 
+std::string EncodeOriginOf(const Map& map) { return EncodeOrigin(*map.origin); }
+std::string EncodeCamerasOf(const Map& map) { return EncodeCameras(map.cameras); }
+std::string EncodeKeyFramesOf(const Map& map) { return EncodeKeyFrames(map.key_frames); }
+std::string EncodeLandmarksOf(const Map& map) { return EncodeLandmarks(map.landmarks); }
+std::string EncodeBuildInfoOf(const Map& map) { return EncodeBuildInfo(map.build); }
+bool HasOrigin(const Map& map) { return map.origin.has_value(); }
+
 struct SectionCodec {
   std::string_view tag;
   uint16_t version;  // the newest version this program reads and writes
   uint16_t flags;    // as written
   bool mandatory;    // a map file without it is refused
   void (*decode)(ByteReader&, Map&);
+  std::string (*encode)(const Map&);
+  bool (*present)(const Map&);  // whether the writer puts it in (null: always)
 };
 
+// In the order the writer puts them.
 constexpr SectionCodec kCodecs[] = {
-    {"ORIG", 1, kMapSectionRequired, false, DecodeOrigin},
-    {"CAMS", 1, kMapSectionRequired, true, DecodeCameras},
-    {"KFRM", 1, kMapSectionRequired, true, DecodeKeyFrames},
-    {"LMKS", 1, kMapSectionRequired, true, DecodeLandmarks},
-    {"BILD", 1, 0, false, DecodeBuildInfo},
+    {"ORIG", 1, kMapSectionRequired, false, DecodeOrigin, EncodeOriginOf, HasOrigin},
+    {"CAMS", 1, kMapSectionRequired, true, DecodeCameras, EncodeCamerasOf, nullptr},
+    {"KFRM", 1, kMapSectionRequired, true, DecodeKeyFrames, EncodeKeyFramesOf, nullptr},
+    {"LMKS", 1, kMapSectionRequired, true, DecodeLandmarks, EncodeLandmarksOf, nullptr},
+    {"BILD", 1, 0, false, DecodeBuildInfo, EncodeBuildInfoOf, nullptr},
 };
 constexpr size_t kNumCodecs = std::size(kCodecs);
 
-const SectionCodec& Codec(std::string_view tag) {
+// The codecs of the sections the writer puts in a file for `map`.
+std::vector<const SectionCodec*> SectionsOf(const Map& map) {
+  std::vector<const SectionCodec*> codecs;
   for (const SectionCodec& codec : kCodecs) {
-    if (codec.tag == tag) return codec;
+    if (codec.present == nullptr || codec.present(map)) codecs.push_back(&codec);
   }
-  throw std::logic_error("no codec for section " + std::string(tag));
+  return codecs;
 }
 
-RawSection MakeSection(std::string_view tag, std::string payload) {
-  const SectionCodec& codec = Codec(tag);
-  return {std::string(tag), codec.version, codec.flags, std::move(payload)};
+RawSection EncodeSection(const SectionCodec& codec, const Map& map) {
+  return {std::string(codec.tag), codec.version, codec.flags, codec.encode(map)};
 }
+
+// Writes a map file to a stream as its sections come, one at a time, so
+// that no more than one section's bytes are held: the header (with the
+// section count given up front), each section, then the checksum trailer.
+class MapFileWriter {
+ public:
+  MapFileWriter(std::ostream& out, uint16_t format_major, uint16_t format_minor,
+                size_t section_count)
+      : out_(out) {
+    ByteWriter header;
+    header.Bytes(kMagic);
+    header.U16(format_major);
+    header.U16(format_minor);
+    header.Count(section_count);
+    Put(header.bytes());
+  }
+
+  // Throws std::invalid_argument for a tag that is not 4 bytes long.
+  void Section(const RawSection& section) {
+    if (section.tag.size() != 4) {
+      throw std::invalid_argument("map section tag '" + section.tag + "' is not 4 bytes");
+    }
+    ByteWriter header;
+    header.Bytes(section.tag);
+    header.U16(section.version);
+    header.U16(section.flags);
+    header.U64(section.payload.size());
+    Put(header.bytes());
+    Put(section.payload);
+  }
+
+  void Finish() {
+    ByteWriter trailer;
+    trailer.Bytes(kTrailerTag);
+    trailer.U32(crc_);
+    out_.write(trailer.bytes().data(), static_cast<std::streamsize>(trailer.size()));
+  }
+
+ private:
+  void Put(std::string_view bytes) {
+    out_.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    crc_ = Crc32(bytes, crc_);
+  }
+
+  std::ostream& out_;
+  uint32_t crc_ = 0;
+};
 
 // Tags come from untrusted bytes: print them, escaping what is not printable.
 std::string TagText(std::string_view tag) {
@@ -381,57 +442,53 @@ void ReadFileHeader(ByteReader& file) {
   }
 }
 
-void VerifyTrailer(std::string_view bytes, const std::string& origin_name) {
-  const size_t body_size = bytes.size() - kTrailerSize;
-  ByteReader trailer(bytes.substr(body_size), body_size, origin_name, "trailer");
+void VerifyTrailer(const std::shared_ptr<ByteSource>& source, const std::string& origin_name) {
+  const uint64_t body_size = source->size() - kTrailerSize;
+  ByteReader trailer(source, body_size, kTrailerSize, origin_name, "trailer");
   if (trailer.Bytes(kTrailerTag.size(), "tag") != kTrailerTag) {
     trailer.Fail("tag", "no checksum trailer: file truncated or corrupt");
   }
   const uint32_t stored = trailer.U32("crc32");
-  if (stored != Crc32(bytes.substr(0, body_size))) {
+  if (stored != source->Crc32(0, body_size)) {
     trailer.Fail("crc32", "checksum mismatch: file is corrupt");
   }
 }
 
-// A section header as read, with its payload still undecoded.
-struct SectionView {
-  uint64_t header_offset = 0;  // where the tag starts
-  std::string_view tag;
+// A section header as read; its payload is `payload`, not read yet.
+struct SectionHeader {
+  uint64_t offset = 0;  // where the tag starts
+  std::string tag;
   uint16_t version = 0;
   uint16_t flags = 0;
-  std::string_view payload;
-  uint64_t payload_offset = 0;
 };
 
-void DecodeSection(ByteReader& file, const SectionView& section, const std::string& origin_name,
-                   bool* seen, Map& map) {
+void DecodeSection(ByteReader& file, const SectionHeader& section, ByteReader& payload,
+                   const std::string& origin_name, bool* seen, Map& map) {
   const std::string_view tag = section.tag;
   const uint16_t version = section.version;
   size_t index = 0;
   while (index < kNumCodecs && kCodecs[index].tag != tag) ++index;
   if (index == kNumCodecs) {
     if ((section.flags & kMapSectionRequired) != 0) {
-      file.FailAt(section.header_offset, "tag",
+      file.FailAt(section.offset, "tag",
                   "unknown required section '" + TagText(tag) + "' v" + std::to_string(version) +
                       ": the map needs a newer program");
     }
     LogWarning() << origin_name << ": skipping unknown optional section '" << TagText(tag) << "' v"
-                 << version << " (" << section.payload.size() << " bytes)";
+                 << version << " (" << payload.remaining() << " bytes)";
     return;
   }
   const SectionCodec& codec = kCodecs[index];
-  const uint64_t version_offset = section.header_offset + 4;
+  const uint64_t version_offset = section.offset + 4;
   if (version > codec.version) {
     file.FailAt(version_offset, "version",
                 "section " + TagText(tag) + " version " + std::to_string(version) +
                     " is newer than this program supports (" + std::to_string(codec.version) + ")");
   }
   if (version == 0) file.FailAt(version_offset, "version", "section version 0 is invalid");
-  if (seen[index]) file.FailAt(section.header_offset, "tag", "duplicate section " + TagText(tag));
+  if (seen[index]) file.FailAt(section.offset, "tag", "duplicate section " + TagText(tag));
   seen[index] = true;
-  ByteReader in(section.payload, section.payload_offset, origin_name,
-                "section " + TagText(tag) + " v" + std::to_string(version));
-  codec.decode(in, map);
+  codec.decode(payload, map);
   // Bytes left in the payload are additions of a newer minor: ignored.
 }
 
@@ -441,15 +498,16 @@ Map DecodeSections(ByteReader& file, const std::string& origin_name) {
   Map map;
   for (uint32_t i = 0; i < count; ++i) {
     file.SetRecord("sections", i);
-    SectionView section;
-    section.header_offset = file.offset();
-    section.tag = file.Bytes(4, "tag");
+    SectionHeader section;
+    section.offset = file.offset();
+    section.tag = std::string(file.Bytes(4, "tag"));
     section.version = file.U16("version");
     section.flags = file.U16("flags");
     const uint64_t length = file.U64("length");
-    section.payload_offset = file.offset();
-    section.payload = file.Bytes(length, "payload");
-    DecodeSection(file, section, origin_name, seen, map);
+    ByteReader payload =
+        file.Window(length, "payload",
+                    "section " + TagText(section.tag) + " v" + std::to_string(section.version));
+    DecodeSection(file, section, payload, origin_name, seen, map);
   }
   file.ClearRecord();
   if (file.remaining() != 0) {
@@ -465,39 +523,38 @@ Map DecodeSections(ByteReader& file, const std::string& origin_name) {
   return map;
 }
 
+// Every check of DeserializeMap and ReadMap, in the order map_file.h gives,
+// on the bytes of `source`.
+Map DecodeMapFile(const std::shared_ptr<ByteSource>& source, const std::string& origin_name) {
+  const uint64_t size = source->size();
+  if (size < kHeaderSize + kTrailerSize) {
+    throw InputError(origin_name, 0, "file size",
+                     "too short for a map file (" + std::to_string(size) + " bytes, at least " +
+                         std::to_string(kHeaderSize + kTrailerSize) + ")");
+  }
+  ByteReader file(source, 0, size - kTrailerSize, origin_name, "header");
+  ReadFileHeader(file);
+  VerifyTrailer(source, origin_name);
+  Map map = DecodeSections(file, origin_name);
+  map.Check(origin_name);
+  return map;
+}
+
 }  // namespace
 
 std::vector<RawSection> SerializeSections(const Map& map) {
   std::vector<RawSection> sections;
-  if (map.origin) sections.push_back(MakeSection("ORIG", EncodeOrigin(*map.origin)));
-  sections.push_back(MakeSection("CAMS", EncodeCameras(map.cameras)));
-  sections.push_back(MakeSection("KFRM", EncodeKeyFrames(map.key_frames)));
-  sections.push_back(MakeSection("LMKS", EncodeLandmarks(map.landmarks)));
-  sections.push_back(MakeSection("BILD", EncodeBuildInfo(map.build)));
+  for (const SectionCodec* codec : SectionsOf(map)) sections.push_back(EncodeSection(*codec, map));
   return sections;
 }
 
 std::string AssembleMapFile(uint16_t format_major, uint16_t format_minor,
                             const std::vector<RawSection>& sections) {
-  ByteWriter out;
-  out.Bytes(kMagic);
-  out.U16(format_major);
-  out.U16(format_minor);
-  out.Count(sections.size());
-  for (const RawSection& section : sections) {
-    if (section.tag.size() != 4) {
-      throw std::invalid_argument("map section tag '" + section.tag + "' is not 4 bytes");
-    }
-    out.Bytes(section.tag);
-    out.U16(section.version);
-    out.U16(section.flags);
-    out.U64(section.payload.size());
-    out.Bytes(section.payload);
-  }
-  const uint32_t crc = Crc32(out.bytes());
-  out.Bytes(kTrailerTag);
-  out.U32(crc);
-  return out.Release();
+  std::ostringstream out;
+  MapFileWriter writer(out, format_major, format_minor, sections.size());
+  for (const RawSection& section : sections) writer.Section(section);
+  writer.Finish();
+  return std::move(out).str();
 }
 
 std::string SerializeMap(const Map& map, const std::string& origin_name) {
@@ -506,23 +563,21 @@ std::string SerializeMap(const Map& map, const std::string& origin_name) {
 }
 
 Map DeserializeMap(std::string_view bytes, const std::string& origin_name) {
-  if (bytes.size() < kHeaderSize + kTrailerSize) {
-    throw InputError(origin_name, 0, "file size",
-                     "too short for a map file (" + std::to_string(bytes.size()) +
-                         " bytes, at least " + std::to_string(kHeaderSize + kTrailerSize) + ")");
-  }
-  ByteReader file(bytes.substr(0, bytes.size() - kTrailerSize), 0, origin_name, "header");
-  ReadFileHeader(file);
-  VerifyTrailer(bytes, origin_name);
-  Map map = DecodeSections(file, origin_name);
-  map.Check(origin_name);
-  return map;
+  return DecodeMapFile(std::make_shared<MemoryByteSource>(bytes), origin_name);
 }
 
 void WriteMap(const std::string& path, const Map& map) {
-  WriteFileAtomically(path, SerializeMap(map, path));
+  map.Check(path);
+  WriteStreamAtomically(path, [&map](std::ostream& out) {
+    const std::vector<const SectionCodec*> codecs = SectionsOf(map);
+    MapFileWriter writer(out, kMapFormatMajor, kMapFormatMinor, codecs.size());
+    for (const SectionCodec* codec : codecs) writer.Section(EncodeSection(*codec, map));
+    writer.Finish();
+  });
 }
 
-Map ReadMap(const std::string& path) { return DeserializeMap(ReadFileToString(path), path); }
+Map ReadMap(const std::string& path) {
+  return DecodeMapFile(std::make_shared<FileByteSource>(path), path);
+}
 
 }  // namespace bimodal

@@ -48,7 +48,27 @@ std::string ReadFileToString(const std::string& path) {
   if (fs::is_directory(path, error)) throw IoError(path, "is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "cannot open for reading: " + ErrnoText());
-  std::ostringstream buffer;
+  if (fs::is_regular_file(path, error)) {
+    // One read of the known size: several times faster than streaming the
+    // buffer into a growing string, and no spare capacity.
+    in.seekg(0, std::ios::end);
+    const std::streamoff size = in.tellg();
+    in.seekg(0, std::ios::beg);
+    if (in && size >= 0) {
+      std::string bytes(static_cast<size_t>(size), '\0');
+      in.read(bytes.data(), size);
+      if (in.gcount() != size) throw IoError(path, "read failed: the file shrank while read");
+      if (in.peek() == std::ifstream::traits_type::eof()) return bytes;
+      // The file grew while read: the rest is streamed below.
+      in.clear();
+      std::ostringstream rest;
+      rest << in.rdbuf();
+      return bytes + std::move(rest).str();
+    }
+    in.clear();
+    in.seekg(0, std::ios::beg);
+  }
+  std::ostringstream buffer;  // a pipe or a device: streamed
   buffer << in.rdbuf();
   if (in.bad()) throw IoError(path, "read failed: " + ErrnoText());
   return std::move(buffer).str();

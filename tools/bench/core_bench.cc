@@ -1,20 +1,26 @@
 // Kernels of the shared core against a baseline run side by side:
 //   undistortion: Camera::PixelToNormalized vs cv::undistortPoints (same points)
 //   projection:   Camera::NormalizedToPixel vs cv::projectPoints
-//   map file:     DeserializeMap vs copying the same bytes (the floor of any reader)
+//   map file:     DeserializeMap vs copying the same bytes (the floor of any reader);
+//                 ReadMap of the file (page-cached) vs reading its bytes whole
 //   CSV:          ParseReports of a measurement-report table vs ParseCsv alone
 // Run: build/release/bin/core_bench [--benchmark_filter=...]; compare the pairs.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/calib3d.hpp>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "shared/camera/camera.h"
 #include "shared/map/map_file.h"
 #include "shared/tables/csv.h"
 #include "shared/tables/reports.h"
+#include "shared/util/file.h"
 #include "shared/util/random.h"
 #include "tools/sim/sample_model.h"
 
@@ -129,6 +135,43 @@ void BM_MapRead_CopyBaseline(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * static_cast<int64_t>(bytes.size()));
 }
 BENCHMARK(BM_MapRead_CopyBaseline)->Unit(benchmark::kMillisecond);
+
+// The bench map written to a file of the temporary folder, removed at exit.
+class BenchMapFile {
+ public:
+  BenchMapFile()
+      : path_((std::filesystem::temp_directory_path() /
+               ("core_bench-" + std::to_string(::getpid()) + ".map"))
+                  .string()) {
+    WriteFileAtomically(path_, BenchMapBytes());
+  }
+  BenchMapFile(const BenchMapFile&) = delete;
+  BenchMapFile& operator=(const BenchMapFile&) = delete;
+  ~BenchMapFile() {
+    std::error_code error;
+    std::filesystem::remove(path_, error);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+void BM_MapRead_ReadMapFile(benchmark::State& state) {
+  const BenchMapFile file;
+  for (auto _ : state) benchmark::DoNotOptimize(ReadMap(file.path()));
+  state.SetBytesProcessed(state.iterations() *
+                          static_cast<int64_t>(std::filesystem::file_size(file.path())));
+}
+BENCHMARK(BM_MapRead_ReadMapFile)->Unit(benchmark::kMillisecond);
+
+void BM_MapRead_ReadFileBaseline(benchmark::State& state) {
+  const BenchMapFile file;
+  for (auto _ : state) benchmark::DoNotOptimize(ReadFileToString(file.path()));
+  state.SetBytesProcessed(state.iterations() *
+                          static_cast<int64_t>(std::filesystem::file_size(file.path())));
+}
+BENCHMARK(BM_MapRead_ReadFileBaseline)->Unit(benchmark::kMillisecond);
 
 // 10000 reports of 6 cells, like the Jiading NMR.
 std::string BenchReportsCsv() {

@@ -1,6 +1,7 @@
 # tests for shared/map
 bimodal_test(map_test LABEL unit SOURCES map_test.cc DEPS bimodal::map)
 bimodal_test(map_file_test LABEL unit SOURCES map_file_test.cc DEPS bimodal::map)
+bimodal_test(binary_io_test LABEL unit SOURCES binary_io_test.cc DEPS bimodal::map)
 
 # COLMAP text model, PCD and GeoJSON export. The PCD test reads back with PCL:
 # pcl_io and pcl_common by file (see shared/map/CMakeLists.txt), headers SYSTEM.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -249,6 +250,80 @@ TEST(MapFileTest, SaveLoadSaveIsByteIdentical) {
   ExpectMapsEqual(map, loaded);
   WriteMap(dir.File("second.map"), loaded);
   EXPECT_EQ(ReadFileToString(dir.File("first.map")), ReadFileToString(dir.File("second.map")));
+}
+
+// ReadMap decodes the file through a buffer of a megabyte: a map whose
+// key frame descriptors (1.5 MB) and landmarks section span several refills
+// reads back whole, and the streamed writer writes what SerializeMap does.
+TEST(MapFileTest, AMapLargerThanTheReadBufferRoundTripsThroughAFile) {
+  Random random = testing::TestRandom();
+  testing::TempDir dir;
+  Map map = MakeRandomMap(random, 6, 3000);
+  KeyFrame& frame = map.key_frames[1];
+  const size_t extra = 12000;
+  const auto rows = static_cast<Eigen::Index>(frame.keypoints.size() + extra);
+  frame.keypoints.resize(static_cast<size_t>(rows), Keypoint{1.0f, 2.0f, 3.0f, 0.5f});
+  frame.landmark_ids.resize(static_cast<size_t>(rows), kNoLandmark);
+  DescriptorMatrix descriptors(rows, 128);
+  const std::vector<uint8_t> bytes = RandomBytes(random, static_cast<size_t>(rows) * 128);
+  std::copy(bytes.begin(), bytes.end(), descriptors.data());
+  frame.descriptors = descriptors;
+  const std::string serialized = SerializeMap(map);
+  ASSERT_GT(serialized.size(), size_t{3} << 20);
+
+  WriteMap(dir.File("large.map"), map);
+  EXPECT_EQ(ReadFileToString(dir.File("large.map")), serialized);
+  const Map loaded = ReadMap(dir.File("large.map"));
+  ExpectMapsEqual(map, loaded);
+}
+
+// The outcome of ReadMap on a file and of DeserializeMap on its bytes, as
+// text: the error's field and message, or the re-serialized map.
+std::string Outcome(const std::function<Map()>& load) {
+  try {
+    return "ok " + std::to_string(Crc32(SerializeMap(load())));
+  } catch (const InputError& error) {
+    return error.file() + " | " + error.field() + " | " + error.message();
+  }
+}
+
+// Reading a file and decoding its bytes share every check: over truncations,
+// flipped bytes and corrupt payloads with a valid checksum, both give the
+// same error (file, field with offset, message) or the same map.
+TEST(MapFileTest, ReadingAFileAgreesWithDecodingItsBytes) {
+  Random random = testing::TestRandom();
+  testing::TempDir dir;
+  const std::string path = dir.File("case.map");
+  const Map map = MakeSmallMap(random);
+  const std::string bytes = SerializeMap(map);
+  std::vector<std::string> cases;
+  for (size_t length = 0; length < bytes.size(); length += 7)
+    cases.push_back(bytes.substr(0, length));
+  for (size_t i = 0; i < bytes.size(); i += 5) {
+    cases.push_back(bytes);
+    cases.back()[i] = static_cast<char>(cases.back()[i] ^ 0xff);
+  }
+  const std::vector<RawSection> sections = SerializeSections(map);
+  for (size_t s = 0; s < sections.size(); ++s) {
+    for (size_t i = 0; i < sections[s].payload.size(); i += 3) {
+      std::vector<RawSection> corrupt = sections;
+      corrupt[s].payload[i] = static_cast<char>(corrupt[s].payload[i] ^ 0xff);
+      cases.push_back(Assemble(corrupt));
+    }
+  }
+  std::vector<RawSection> extra = sections;
+  extra.insert(extra.begin() + 2, RawSection{"XTRA", 1, 0, std::string(100, 'x')});
+  cases.push_back(Assemble(extra));  // an unknown optional section is skipped unread
+  cases.push_back(bytes);
+  int refused = 0;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    testing::WriteTextFile(path, cases[i]);
+    const std::string from_file = Outcome([&] { return ReadMap(path); });
+    EXPECT_EQ(from_file, Outcome([&] { return DeserializeMap(cases[i], path); })) << "case " << i;
+    refused += from_file.rfind("ok ", 0) == 0 ? 0 : 1;
+  }
+  EXPECT_GT(refused, static_cast<int>(cases.size()) / 2);
+  EXPECT_LT(refused, static_cast<int>(cases.size()));
 }
 
 TEST(MapFileTest, SerializationIsDeterministic) {
