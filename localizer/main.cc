@@ -22,6 +22,7 @@
 #include "localizer/shot.h"
 #include "localizer/vision.h"
 #include "shared/map/map_file.h"
+#include "shared/tables/reports.h"
 #include "shared/tables/shots.h"
 #include "shared/tables/truth.h"
 #include "shared/util/cli.h"
@@ -207,7 +208,10 @@ void AddRadioCommand(CLI::App& app, RadioCommand& c) {
       ->capture_default_str();
   AddOccupancyOption(*radio, c.options.occupancy_flat_share);
   AddDuplicateCellsOption(*radio, c.duplicate_cells);
-  radio->add_option("-o,--output", c.output, "Result file (written atomically); default stdout");
+  radio->add_option(
+      "-o,--output", c.output,
+      "Result file (written atomically); default stdout, each result as it is made (a failed run "
+      "leaves the results before the failure there, and exits non-zero)");
 }
 
 std::vector<RadioMethod> ParseMethods(const std::vector<std::string>& names,
@@ -253,7 +257,14 @@ int RunRadio(RadioCommand& c) {
   c.options.Check();
   if (!c.output.empty()) CheckOutputFolder(c.output);
   c.inputs.reports.duplicate_cells = ParseDuplicateCells(c.duplicate_cells);
-  const LocalizerInputs inputs = LoadLocalizerInputs(c.inputs);
+  // A report file is streamed (ReportFileStream): its values are checked
+  // here, its reports handed on one by one as they are placed.
+  LocalizerInputOptions input_options = c.inputs;
+  input_options.reports_path.clear();
+  const LocalizerInputs inputs = LoadLocalizerInputs(input_options);
+  std::optional<ReportFileStream> stream;
+  if (!c.inputs.reports_path.empty()) stream.emplace(c.inputs.reports_path, c.inputs.reports);
+  const size_t num_reports = stream ? stream->num_reports() : inputs.reports.size();
   std::shared_ptr<FingerprintModel> fingerprint;
   if (!c.fingerprint_path.empty()) {
     fingerprint = std::make_shared<FingerprintModel>(FingerprintModel::Read(c.fingerprint_path));
@@ -286,8 +297,8 @@ int RunRadio(RadioCommand& c) {
   // onto --output at the end, so a failed run keeps an existing output.
   size_t placed = 0;
   const auto place_all = [&](std::ostream& out) {
-    Progress progress("reports placed", inputs.reports.size());
-    for (const Report& report : inputs.reports) {
+    Progress progress("reports placed", num_reports);
+    const auto place = [&](const Report& report) {
       const RadioObservation observation = setup.Observe(report);
       std::vector<RadioFix> fixes;
       for (const auto& estimator : estimators) {
@@ -298,6 +309,11 @@ int RunRadio(RadioCommand& c) {
           RadioResultJson(report, observation, fixes, setup.frame());
       out << DumpResultJson(json, !c.inputs.request_path.empty()) << "\n";
       progress.Advance();
+    };
+    if (stream) {
+      stream->ForEach(place);
+    } else {
+      for (const Report& report : inputs.reports) place(report);
     }
   };
   if (c.output.empty()) {
@@ -305,7 +321,7 @@ int RunRadio(RadioCommand& c) {
   } else {
     WriteStreamAtomically(c.output, place_all);
   }
-  LogInfo() << placed << " of " << inputs.reports.size() << " reports placed by "
+  LogInfo() << placed << " of " << num_reports << " reports placed by "
             << RadioMethodName(methods.front());
   return static_cast<int>(kExitSuccess);
 }

@@ -9,9 +9,12 @@
 // whether that is enough to localize is the estimator's call, not the reader's.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "shared/tables/csv.h"
@@ -60,10 +63,38 @@ struct ReportsStats {
 // `stats`, when given, receives what was dropped. The file is parsed in
 // batches of rows (ReadCsvFileInBatches): its text and the reports are held,
 // never a table of all its cells. Since rows of one report need not be
-// adjacent, the reports cannot be handed on before the file's end.
+// adjacent, no report is known complete before the file's end; to hand
+// reports on as they complete, ReportFileStream reads the file twice.
 std::vector<Report> ReadReportsFile(const std::string& path, const ReportsOptions& options = {},
                                     ReportsStats* stats = nullptr);
 std::vector<Report> ParseReports(const CsvTable& table, const ReportsOptions& options = {},
                                  ReportsStats* stats = nullptr);
+
+// A report file read twice, so that its reports can be handed on before its
+// end: first every row's values are checked and each report's rows counted
+// (the constructor), then ForEach reads it again and hands on each report,
+// in order of first appearance, as soon as its last row is read and every
+// report before it has been handed on. What is held is the row counts
+// (about 60 bytes per report, freed as reports begin) and the reports begun
+// and not handed on: one at a time when the rows of each report are
+// adjacent, as loggers write them. The same reports as ReadReportsFile.
+// Errors: the constructor throws what ReadReportsFile throws for a bad value
+// or a missing column; ForEach throws, after the reports before it were
+// handed on, for rows of one report that disagree on time_s or track_id or
+// repeat a cell, and IoError if the file changed between the two reads.
+class ReportFileStream {
+ public:
+  ReportFileStream(std::string path, ReportsOptions options = {});
+  size_t num_reports() const { return num_reports_; }
+  // Once only (the row counts are used up).
+  void ForEach(const std::function<void(const Report&)>& on_report, ReportsStats* stats = nullptr);
+
+ private:
+  std::string path_;
+  ReportsOptions options_;
+  std::unordered_map<std::string, size_t> rows_of_;
+  size_t num_reports_ = 0;
+  bool used_ = false;
+};
 
 }  // namespace bimodal

@@ -15,7 +15,7 @@ target_link_libraries(bimodal_fuzz_support PUBLIC bimodal::util PRIVATE bimodal_
 
 add_executable(fuzz_seeds write_seeds.cc)
 target_link_libraries(fuzz_seeds PRIVATE bimodal_fuzz_support bimodal::localizer_lib bimodal::simulator bimodal::sim
-                      opencv_imgcodecs opencv_imgproc bimodal_warnings)
+                      opencv_imgcodecs opencv_imgproc opencv_videoio bimodal_warnings)
 set_target_properties(fuzz_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
 add_test(NAME fuzz.seeds COMMAND fuzz_seeds ${PROJECT_BINARY_DIR}/fuzz/seeds)
 set_tests_properties(fuzz.seeds PROPERTIES LABELS unit FIXTURES_SETUP fuzz_seeds)
@@ -49,3 +49,4 @@ bimodal_fuzzer(geolocation_json DEPS bimodal::tables)
 bimodal_fuzzer(radio_model DEPS bimodal::radio)
 bimodal_fuzzer(fingerprint_model DEPS bimodal::localizer_lib)
 bimodal_fuzzer(shot_image DEPS bimodal::localizer_lib)
+bimodal_fuzzer(video_frames DEPS bimodal::mapper_lib)

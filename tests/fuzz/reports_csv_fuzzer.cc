@@ -1,7 +1,10 @@
 // Fuzz target (issue 12): the measurement reports, ParseCsv then ParseReports, with
 // each policy for a cell heard twice in one report; and ParseCsvInBatches
 // (how report files are read) in batches of two rows, which must accept and
-// refuse exactly what ParseCsv does and give the same rows and lines.
+// refuse exactly what ParseCsv does and give the same rows and lines; and
+// ReportFileStream on the input as a file, which must accept what
+// ParseReports accepts and hand on the same reports in the same order (its
+// error may be another one, since it checks every value before grouping).
 // Contract: tests/fuzz/fuzz_support.h.
 #include <cstddef>
 #include <cstdint>
@@ -39,11 +42,30 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       fuzz::Fail("batches differ from the whole table at row " + std::to_string(row));
     }
   }
+  const std::string path = fuzz::ScratchFile("reports.csv", text);
   for (DuplicateCells policy :
        {DuplicateCells::kReject, DuplicateCells::kKeepFirst, DuplicateCells::kKeepStrongest}) {
     ReportsOptions options;
     options.duplicate_cells = policy;
-    fuzz::AcceptOrRefuse([&] { ParseReports(*table, options); });
+    std::vector<Report> reports;
+    const bool parsed = fuzz::AcceptOrRefuse([&] { reports = ParseReports(*table, options); });
+    size_t next = 0;
+    const bool streamed = fuzz::AcceptOrRefuse([&] {
+      ReportFileStream stream(path, options);
+      if (parsed && stream.num_reports() != reports.size())
+        fuzz::Fail("stream counts another number of reports");
+      stream.ForEach([&](const Report& report) {
+        if (!parsed) return;
+        if (next >= reports.size() || report.report_id != reports[next].report_id ||
+            report.cells.size() != reports[next].cells.size() ||
+            report.line != reports[next].line) {
+          fuzz::Fail("ReportFileStream hands on another report than ParseReports");
+        }
+        ++next;
+      });
+    });
+    if (parsed != streamed) fuzz::Fail("ReportFileStream and ParseReports disagree");
+    if (parsed && next != reports.size()) fuzz::Fail("ReportFileStream lost reports");
   }
   return 0;
 }

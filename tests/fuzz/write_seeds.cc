@@ -2,9 +2,10 @@
 // target, from small valid files the project itself writes (issue 12): a map
 // and its COLMAP export from the synthetic street, intrinsics in the three
 // formats, a simulated drive test's cells, reports, geolocation request and
-// fingerprint, a radio model, geotags, shots, and a JPEG with a phone's EXIF
-// and a PNG. The map and the fingerprint without their checksum trailer, as
-// their targets take them. Deterministic: the same files on every run.
+// fingerprint, a radio model, geotags, shots, a JPEG with a phone's EXIF
+// and a PNG, and two short videos (MPEG-4 in MP4, Motion JPEG in AVI). The map and the fingerprint
+// without their checksum trailer, as their targets take them. Deterministic: the same files on
+// every run.
 //
 // Exit codes: 0 written, 1 internal error, 2 bad command line, 4 not writable.
 #include <cstdio>
@@ -17,6 +18,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "localizer/fingerprint.h"
 #include "localizer/radio_training.h"
@@ -124,6 +126,31 @@ void WriteVisionSeeds(const SeedFolder& seeds) {
 }
 
 // A drive test of 4 cells (ids 6188-26050 ...) and 2 tracks of 12 reports over a 200 m square.
+// `frames` frames of 48 x 32 moving stripes through OpenCV's FFmpeg writer.
+void WriteVideoSeed(const SeedFolder& seeds, const std::string& name, int fourcc, int frames) {
+  const std::string path = seeds.Path("video_frames", name);
+  cv::VideoWriter writer;
+  if (!writer.open(path, cv::CAP_FFMPEG, fourcc, 10.0, cv::Size(48, 32))) {
+    throw IoError(path, "cannot write a video (OpenCV's FFmpeg backend)");
+  }
+  for (int i = 0; i < frames; ++i) {
+    cv::Mat image(32, 48, CV_8UC3);
+    for (int y = 0; y < image.rows; ++y) {
+      for (int x = 0; x < image.cols; ++x) {
+        const auto level = static_cast<uint8_t>(((x + 3 * i) / 4 % 2) * 200 + y);
+        image.at<cv::Vec3b>(y, x) = cv::Vec3b(level, static_cast<uint8_t>(255 - level), 90);
+      }
+    }
+    writer.write(image);
+  }
+  writer.release();
+}
+
+void WriteVideoSeeds(const SeedFolder& seeds) {
+  WriteVideoSeed(seeds, "stripes.mp4", cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 4);
+  WriteVideoSeed(seeds, "stripes.avi", cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 3);
+}
+
 void WriteRadioSeeds(const SeedFolder& seeds) {
   RadioSimOptions options;
   options.num_cells = 4;
@@ -202,6 +229,7 @@ int main(int argc, char** argv) {
     const SeedFolder seeds{fs::path(argv[1])};
     WriteVisionSeeds(seeds);
     WriteRadioSeeds(seeds);
+    WriteVideoSeeds(seeds);
     return kExitSuccess;
   });
 }

@@ -1,4 +1,6 @@
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -8,6 +10,7 @@
 #include "shared/tables/reports.h"
 #include "shared/tables/shots.h"
 #include "shared/tables/truth.h"
+#include "shared/util/error.h"
 #include "tests/helpers/expect_input_error.h"
 #include "tests/helpers/temp_dir.h"
 
@@ -217,6 +220,109 @@ TEST(Reports, RepeatedCellsKeptFirstOrStrongestOnRequest) {
   EXPECT_EQ(reports[0].cells[0].line, 4);
   EXPECT_EQ(stats.duplicate_cells_dropped, 1);
   EXPECT_EQ(reports[1].cells.size(), 1u);
+}
+
+// The reports of a stream, in the order it hands them on.
+std::vector<Report> Streamed(ReportFileStream& stream, ReportsStats* stats = nullptr) {
+  std::vector<Report> reports;
+  stream.ForEach([&](const Report& report) { reports.push_back(report); }, stats);
+  return reports;
+}
+
+void ExpectSameReports(const std::vector<Report>& a, const std::vector<Report>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t r = 0; r < a.size(); ++r) {
+    EXPECT_EQ(a[r].report_id, b[r].report_id);
+    EXPECT_EQ(a[r].track_id, b[r].track_id);
+    EXPECT_EQ(a[r].time_s, b[r].time_s);
+    EXPECT_EQ(a[r].line, b[r].line);
+    ASSERT_EQ(a[r].cells.size(), b[r].cells.size()) << a[r].report_id;
+    for (size_t c = 0; c < a[r].cells.size(); ++c) {
+      EXPECT_EQ(a[r].cells[c].cell_id, b[r].cells[c].cell_id);
+      EXPECT_EQ(a[r].cells[c].rss_dbm, b[r].cells[c].rss_dbm);
+      EXPECT_EQ(a[r].cells[c].timing_advance, b[r].cells[c].timing_advance);
+      EXPECT_EQ(a[r].cells[c].line, b[r].cells[c].line);
+    }
+  }
+}
+
+// The stream hands on what ReadReportsFile reads, in the same order, for
+// adjacent rows, rows spread over the file and across batches (the file of
+// FilesAreReadInBatchesWithTheSameResult), and repeated cells kept first.
+TEST(ReportFileStream, HandsOnTheReportsReadReportsFileReads) {
+  testing::TempDir dir;
+  const std::string path = dir.File("reports.csv");
+  const std::string header = "report_id,track_id,time_s,cell_id,rss_dbm,timing_advance\n";
+  std::string spread = "report_id,cell_id,rss_dbm,time_s\n";
+  for (int row = 0; row < 140000; ++row) {
+    const int report = row % 70000;
+    spread += "r" + std::to_string(report) + "," + (row < 70000 ? "a" : "b") + ",-" +
+              std::to_string(60 + row % 50) + "," + std::to_string(report) + "\n";
+  }
+  const std::vector<std::string> files = {
+      header + "1,t,10.5,a,-77,3\n1,t,10.5,b,-83,\n0,t,8,a,-80,\n2,,,c,-90,1\n",
+      header + "1,t,10.5,a,-77,3\n0,t,8,a,-80,\n2,,,c,-90,1\n1,t,10.5,b,-83,\n0,t,8,d,-81,\n",
+      spread,
+      header + "r1,,,a,-80,\nr1,,,b,-75,\nr2,,,a,-70,\nr1,,,a,-60,\n",
+  };
+  ReportsOptions keep_first;
+  keep_first.duplicate_cells = DuplicateCells::kKeepFirst;
+  for (size_t f = 0; f < files.size(); ++f) {
+    SCOPED_TRACE("file " + std::to_string(f));
+    testing::WriteTextFile(path, files[f]);
+    const ReportsOptions options = f == 3 ? keep_first : ReportsOptions{};
+    ReportsStats read_stats, stream_stats;
+    const std::vector<Report> read = ReadReportsFile(path, options, &read_stats);
+    ReportFileStream stream(path, options);
+    EXPECT_EQ(stream.num_reports(), read.size());
+    ExpectSameReports(Streamed(stream, &stream_stats), read);
+    EXPECT_EQ(stream_stats.duplicate_cells_dropped, read_stats.duplicate_cells_dropped);
+    EXPECT_THROW(stream.ForEach([](const Report&) {}), std::logic_error);
+  }
+}
+
+// A report is handed on once its last row is read and every report begun
+// before it has been: with adjacent rows, the reports before a bad row are
+// out before the error; a report whose rows reach past the bad row holds
+// back every report after it. Bad values are refused before ForEach, with
+// ReadReportsFile's error.
+TEST(ReportFileStream, HandsOnEachReportAtItsLastRowInOrder) {
+  testing::TempDir dir;
+  const std::string path = dir.File("reports.csv");
+  const std::string header = "report_id,cell_id,rss_dbm,time_s\n";
+  std::vector<std::string> seen;
+  const auto record = [&](const Report& report) { seen.push_back(report.report_id); };
+
+  testing::WriteTextFile(path, header + "a,x,-70,1\na,y,-71,1\nb,x,-72,2\nc,x,-73,3\nc,x,-74,3\n");
+  ReportFileStream adjacent(path);
+  EXPECT_INPUT_ERROR(adjacent.ForEach(record), path, 6, "cell_id", "appears twice in report 'c'");
+  EXPECT_EQ(seen, (std::vector<std::string>{"a", "b"}));
+
+  seen.clear();
+  testing::WriteTextFile(path, header + "a,x,-70,1\nb,x,-72,2\nb,y,-72,9\na,y,-71,1\n");
+  ReportFileStream spread(path);
+  EXPECT_INPUT_ERROR(spread.ForEach(record), path, 4, "time_s", "has time_s 2 on line 3");
+  EXPECT_TRUE(seen.empty());  // a's last row comes after the error
+
+  testing::WriteTextFile(path, header + "a,x,-70,1\na,y,-200,1\n");
+  EXPECT_INPUT_ERROR(ReportFileStream{path}, path, 3, "rss_dbm", "outside [-150, 0]");
+  EXPECT_INPUT_ERROR(ReadReportsFile(path), path, 3, "rss_dbm", "outside [-150, 0]");
+  testing::WriteTextFile(path, "report_id,rss_dbm\n");
+  EXPECT_INPUT_ERROR(ReportFileStream{path}, path, 1, "cell_id", "missing column");
+  EXPECT_THROW(ReportFileStream{dir.File("absent.csv")}, IoError);
+}
+
+TEST(ReportFileStream, AFileChangedBetweenItsTwoReadsIsAnIoError) {
+  testing::TempDir dir;
+  const std::string path = dir.File("reports.csv");
+  const std::string header = "report_id,cell_id,rss_dbm\n";
+  for (const std::string& changed : {header + "a,x,-70\nb,x,-71\n", header + "a,x,-70\n",
+                                     header + "a,x,-70\na,y,-70\na,z,-70\n"}) {
+    testing::WriteTextFile(path, header + "a,x,-70\na,y,-70\n");
+    ReportFileStream stream(path);
+    testing::WriteTextFile(path, changed);
+    EXPECT_THROW(Streamed(stream), IoError) << changed;
+  }
 }
 
 TEST(Shots, ImagePathsResolveAgainstTheCsvFolder) {
