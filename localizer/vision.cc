@@ -25,6 +25,23 @@ constexpr double kRadToDeg = 57.29577951308232;
 // a 2-D Gaussian's mass with 95% when its variance is the largest eigenvalue.
 constexpr double kChi2Two95 = 5.991464547107979;
 
+// Whether two posed places put the camera at one position
+// (VisionOptions::same_position_gate); a place without a covariance agrees
+// only with itself.
+bool SamePosition(const VisualPlace& a, const VisualPlace& b, double gate) {
+  if (&a == &b) return true;
+  if (!a.pose.has_covariance || !b.pose.has_covariance) return false;
+  const Eigen::Vector3d difference =
+      CameraCenterInWorld(a.pose.cam_from_world) - CameraCenterInWorld(b.pose.cam_from_world);
+  Eigen::Matrix3d covariance =
+      a.pose.center_covariance_in_world + b.pose.center_covariance_in_world;
+  covariance.diagonal().array() += a.registration_variance + b.registration_variance;
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(covariance);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+  const double distance = difference.dot(ldlt.solve(difference));
+  return std::isfinite(distance) && distance <= gate;
+}
+
 std::string Parameter(const Map& map, const std::string& name, const std::string& fallback) {
   const auto found = map.build.parameters.find(name);
   return found == map.build.parameters.end() || found->second.empty() ? fallback : found->second;
@@ -72,6 +89,8 @@ void VisionOptions::Check() const {
   CheckOption(std::isfinite(inlier_temperature) && inlier_temperature > 0.0,
               "inlier_temperature must be positive");
   CheckOption(ambiguity_ratio > 0.0 && ambiguity_ratio <= 1.0, "ambiguity_ratio must be in (0, 1]");
+  CheckOption(same_position_gate >= 0.0 && std::isfinite(same_position_gate),
+              "same_position_gate must be finite and >= 0");
   CheckOption(same_place_overlap > 0.0 && same_place_overlap <= 1.0,
               "same_place_overlap must be in (0, 1]");
   CheckOption(std::isfinite(area_margin) && area_margin >= 0.0, "area_margin must be >= 0");
@@ -429,6 +448,19 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
     return finish(reason);
   }
   const VisualPlace& best = result.places.front();
+  // The best's side: the places that agree with it; the rival: the most
+  // probable place that does not.
+  double best_side = 0.0;
+  const VisualPlace* rival = nullptr;
+  for (VisualPlace& place : result.places) {
+    if (!place.pose.success) continue;
+    place.agrees_with_best = SamePosition(place, best, options_.same_position_gate);
+    if (place.agrees_with_best) {
+      best_side += place.probability;
+    } else if (rival == nullptr) {
+      rival = &place;
+    }
+  }
   result.cam_from_map = best.pose.cam_from_world;
   result.position_in_map = CameraCenterInWorld(best.pose.cam_from_world);
   if (best.pose.has_covariance) result.position_covariance = best.pose.center_covariance_in_world;
@@ -469,10 +501,9 @@ VisionResult VisionLocalizer::Localize(const Shot& shot,
     return finish("the pose lies outside the map's area (" + std::to_string(inliers) +
                   " inliers): a wrong place");
   }
-  if (result.places.size() > 1 && result.places[1].pose.success &&
-      result.places[1].probability >= options_.ambiguity_ratio * best.probability) {
+  if (rival != nullptr && rival->probability >= options_.ambiguity_ratio * best_side) {
     return finish("ambiguous: two places, " + std::to_string(inliers) + " and " +
-                  std::to_string(result.places[1].pose.num_inliers) + " inliers");
+                  std::to_string(rival->pose.num_inliers) + " inliers");
   }
   result.accepted = true;
   return finish(std::to_string(inliers) + " inliers of " + std::to_string(best.num_matches) +
@@ -582,6 +613,7 @@ nlohmann::json VisionResultJson(const Map& map, const Shot& shot, const VisionRe
       p["inliers"] = place.pose.num_inliers;
       p["probability"] = place.probability;
       p["inside_area"] = place.inside_area;
+      p["agrees_with_best"] = place.agrees_with_best;
       p["pose"] = PoseJson(place.pose.cam_from_world);
       p["registration_rms"] = std::sqrt(3.0 * place.registration_variance);
       if (place.pose.has_covariance) {

@@ -23,8 +23,12 @@
 //              kappa = `inlier_temperature` (an inlier count is evidence: ten
 //              more inliers weigh e times more). The best is accepted unless
 //              it has fewer than `min_inliers`, no covariance, lies outside
-//              the map's area, or another place is nearly as probable
-//              (`ambiguity_ratio`);
+//              the map's area, or a rival place is nearly as probable
+//              (`ambiguity_ratio`): a place whose camera centre is not the
+//              best's within their covariances and registration errors
+//              (`same_position_gate`); places that agree with the best (the
+//              same spot seen in two map components, registered apart by
+//              their geotags) add their probability to its side;
 //              then vision is rejected with the reason, and the places are
 //              still listed for the fusion to weigh.
 //
@@ -70,8 +74,15 @@ struct VisionOptions {
   AbsolutePoseOptions pose;
   int min_inliers = 20;
   double inlier_temperature = 10.0;  // kappa above
-  double ambiguity_ratio = 0.5;      // second place's probability / best's to reject
-  double same_place_overlap = 0.3;   // shared inlier landmarks / the smaller set
+  double ambiguity_ratio = 0.5;      // a rival's probability / the best side's to reject
+  // Two posed places agree when the squared Mahalanobis distance between
+  // their camera centres, under the sum of their centre covariances and
+  // registration variances, is at most this: 11.34, chi-square with 3
+  // degrees of freedom at 99%. Lund (phone shots held out of a 3-component
+  // map registered by phone GPS): shot 05's two places, 1.7 m apart in
+  // components with 3.9 and 3.8 m registration rms, were "ambiguous" before.
+  double same_position_gate = 11.34;
+  double same_place_overlap = 0.3;  // shared inlier landmarks / the smaller set
   // The map's area: the box of key-frame centres and the 2nd-98th percentile
   // of landmarks, grown by this fraction of its diagonal on every side.
   double area_margin = 0.25;
@@ -112,6 +123,8 @@ struct VisualPlace {
   std::vector<size_t> inlier_landmarks;  // indices into Map::landmarks
   double probability = 0.0;              // among the posed places (0 when not posed)
   bool inside_area = true;
+  // Whether its camera centre agrees with the best place's (the best's own: true).
+  bool agrees_with_best = false;
   // The map's registration error where the place lies, spread evenly over
   // the three axes (map units^2 on each): the mean of the squared
   // registration errors of the key frames seeing its inliers, one term per

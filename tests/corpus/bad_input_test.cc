@@ -87,6 +87,10 @@ class BadInputTest : public ::testing::TestWithParam<BadInputCase> {
     file("cells-lat91.csv", "cell_id,lat,lon\na,31.29,121.2\nb,91,121.21\n");
     file("cells-duplicate.csv", "cell_id,lat,lon\na,31.29,121.2\nb,31.3,121.21\na,31.28,121.2\n");
     file("reports-nan.csv", "report_id,cell_id,rss_dbm\nr1,a,-70\nr1,b,nan\n");
+    // The repeated cell is found by the second read of the file, after r1
+    // and r2 were placed: the output must still be kept.
+    file("reports-repeat.csv",
+         "report_id,cell_id,rss_dbm\nr1,a,-70\nr1,b,-75\nr2,a,-71\nr3,c,-80\nr3,c,-81\n");
     file("reports-inf.csv", "report_id,cell_id,rss_dbm\nr1,a,-70\nr1,b,-inf\n");
     file("reports-columns.csv", "report_id,cell_id,rssi\nr1,a,-70\n");
     file("reports-short.csv", "report_id,cell_id,rss_dbm\nr1,a\n");
@@ -252,6 +256,10 @@ const BadInputCase kCases[] = {
    "{d}/flipped.map"},
   {"RadioNanReports", "localizer",
    "radio --cells {d}/cells.csv --reports {d}/reports-nan.csv -o {o}", 3, "reports-nan.csv:3"},
+  {"RadioRepeatedCellAfterPlacedReports", "localizer",
+   "radio --cells {d}/cells.csv --reports {d}/reports-repeat.csv --duplicate-cells reject -o {o}",
+   3,
+   "reports-repeat.csv:6: field 'cell_id'"},
   {"RadioIntoMissingFolder", "localizer",
    "radio --cells {d}/cells.csv --reports {d}/reports.csv -o {d}/absent/out.jsonl", 4,
    "{d}/absent"},

@@ -356,6 +356,77 @@ TEST_F(VisionTest, MapWithoutRecordedOptionsUsesTheDefaults) {
   }
 }
 
+// The plane mapped twice, as two components sharing no landmark: key frame 0
+// keeps the even landmarks, key frame 1 (a copy of it) the odd ones, and
+// that component is moved by `offset` (how two components registered by
+// their geotags lie apart), each key frame with a registration error of
+// 0.5 m. The shot sees both: two places with about half the inliers each.
+Map TwoComponentMap(const Map& plane, const Eigen::Vector3d& offset) {
+  Map map = plane;
+  KeyFrame second = map.key_frames.front();
+  second.frame_id = 1;
+  second.name = "key-b.png";
+  second.cam_from_map.translation -= second.cam_from_map.rotation * offset;
+  KeyFrame& first = map.key_frames.front();
+  for (size_t i = 0; i < map.landmarks.size(); ++i) {
+    Landmark& landmark = map.landmarks[i];
+    if (i % 2 == 0) {
+      second.landmark_ids[landmark.observations.front().keypoint_index] = kNoLandmark;
+    } else {
+      first.landmark_ids[landmark.observations.front().keypoint_index] = kNoLandmark;
+      landmark.position_in_map += offset;
+      landmark.observations.front().frame_id = 1;
+    }
+  }
+  first.registration_error = 0.5;
+  second.registration_error = 0.5;
+  map.key_frames.push_back(second);
+  map.Check("TwoComponentMap");
+  return map;
+}
+
+// Two places that put the camera at one position within their registration
+// errors are one spot, not rivals: the shot is accepted, with both places'
+// probability on its side; moved 5 m apart (ten times the 0.5 m error), they
+// are rivals and the shot is ambiguous. The inlier temperature is raised so
+// that the two places, whose inlier counts differ by a few per cent, are
+// about equally probable (their retrieval masses are equal).
+TEST_F(VisionTest, PlacesThatAgreeInPositionAreNotRivals) {
+  const Shot shot = RenderShot(texture_, ShotPose());
+  const Eigen::Vector3d truth = CameraCenterInWorld(ShotPose());
+  VisionOptions options;
+  options.inlier_temperature = 1000.0;
+  const Map near = TwoComponentMap(map_, Eigen::Vector3d(0.3, 0.0, 0.0));
+  const VisionResult agree = VisionLocalizer(near, options).Localize(shot);
+  ASSERT_EQ(agree.places.size(), 2u) << agree.reason;
+  ASSERT_TRUE(agree.places[0].pose.success && agree.places[1].pose.success);
+  std::cout << "[ measured ] two components 0.3 m apart: inliers "
+            << agree.places[0].pose.num_inliers << " and " << agree.places[1].pose.num_inliers
+            << ", probabilities " << agree.places[0].probability << " and "
+            << agree.places[1].probability << "; " << agree.reason << "\n";
+  EXPECT_GE(agree.places[1].probability, 0.5 * agree.places[0].probability);  // a rival before
+  EXPECT_TRUE(agree.accepted) << agree.reason;
+  EXPECT_TRUE(agree.places[0].agrees_with_best);
+  EXPECT_TRUE(agree.places[1].agrees_with_best);
+  EXPECT_LT((agree.position_in_map - truth).norm(), 0.3 + 0.01);  // one component's pose
+  const nlohmann::json json = VisionResultJson(near, shot, agree, nullptr);
+  EXPECT_TRUE(json["vision"]["places"][1]["agrees_with_best"].get<bool>());
+
+  const Map far = TwoComponentMap(map_, Eigen::Vector3d(5.0, 0.0, 0.0));
+  const VisionResult rivals = VisionLocalizer(far, options).Localize(shot);
+  ASSERT_EQ(rivals.places.size(), 2u) << rivals.reason;
+  EXPECT_FALSE(rivals.accepted);
+  EXPECT_NE(rivals.reason.find("ambiguous"), std::string::npos) << rivals.reason;
+  EXPECT_FALSE(rivals.places[1].agrees_with_best);
+
+  // A gate of 0 makes every other place a rival, as before the gate.
+  VisionOptions strict = options;
+  strict.same_position_gate = 0.0;
+  EXPECT_FALSE(VisionLocalizer(near, strict).Localize(shot).accepted);
+  strict.same_position_gate = -1.0;
+  EXPECT_THROW(VisionLocalizer(near, strict), ConfigError);
+}
+
 // Three landmarks: a, a near-twin of a (repeated structure), and b.
 Map TwinMap() {
   Map map;
