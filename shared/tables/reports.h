@@ -84,7 +84,7 @@ std::vector<Report> ParseReports(const CsvTable& table, const ReportsOptions& op
 // repeat a cell, and IoError if the file changed between the two reads.
 class ReportFileStream {
  public:
-  ReportFileStream(std::string path, ReportsOptions options = {});
+  explicit ReportFileStream(std::string path, ReportsOptions options = {});
   size_t num_reports() const { return num_reports_; }
   // Once only (the row counts are used up).
   void ForEach(const std::function<void(const Report&)>& on_report, ReportsStats* stats = nullptr);
