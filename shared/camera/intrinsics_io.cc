@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -50,16 +51,50 @@ std::string OpenCvMessage(const cv::Exception& e) {
 // The largest side of a matrix in an intrinsics file.
 constexpr int kMaxMatrixSide = 16;
 
-// OpenCV 4.6's XML parser dereferences a null pointer on a NUL byte in the
-// declaration (found by intrinsics_fuzzer); no text format holds one, so it
-// is refused before OpenCV sees the file.
-void RefuseNulBytes(const std::string& path) {
+// 1-based line of byte `at` of `text`.
+int64_t LineOf(const std::string& text, size_t at) {
+  return 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+}
+
+// What OpenCV 4.6's FileStorage parser cannot survive, found by
+// intrinsics_fuzzer, refused before OpenCV sees the file; no valid
+// intrinsics file has any of it:
+// - a NUL byte (its XML parser dereferences a null pointer on one in the
+//   declaration); no text format holds one;
+// - XML ending in '=' (an attribute cut off before its value): the same
+//   null dereference, e.g. `<?xml version= ` or `<a x=` at the end;
+// - YAML with a line of "---" and text after it (`---a: 1`): not a document
+//   marker, which needs a space or the end of the line after it; with a later
+//   "--" the parser loops for ever.
+void RefuseWhatOpenCvCannotParse(const std::string& path) {
   const std::string text = ReadFileToString(path);
   const size_t nul = text.find('\0');
-  if (nul == std::string::npos) return;
-  const int64_t line =
-      1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n');
-  throw InputError(path, line, "", "a NUL byte: not a text file (YAML, JSON or XML)");
+  if (nul != std::string::npos) {
+    throw InputError(path, LineOf(text, nul), "",
+                     "a NUL byte: not a text file (YAML, JSON or XML)");
+  }
+  const size_t first = text.find_first_not_of(" \t\r\n\xef\xbb\xbf");
+  if (first == std::string::npos) return;  // empty: OpenCV says so
+  if (text[first] == '<') {
+    const size_t last = text.find_last_not_of(" \t\r\n");
+    if (text[last] == '=') {
+      throw InputError(path, LineOf(text, last), "",
+                       "the XML ends in an attribute without its value: the file is cut short");
+    }
+    return;
+  }
+  if (text[first] == '{') return;  // JSON
+  for (size_t line = 0; line < text.size();) {
+    if (text.compare(line, 3, "---") == 0 && line + 3 < text.size() &&
+        std::string_view(" \t\r\n").find(text[line + 3]) == std::string_view::npos) {
+      throw InputError(path, LineOf(text, line), "",
+                       "'---' followed by text: a YAML document marker needs a space or the end "
+                       "of the line after it");
+    }
+    const size_t next = text.find('\n', line);
+    if (next == std::string::npos) break;
+    line = next + 1;
+  }
 }
 
 int ReadPositiveInt(const cv::FileNode& node, const std::string& path, const char* field) {
@@ -238,7 +273,7 @@ Camera ReadIntrinsics(const std::string& path) {
   }
   if (std::filesystem::is_directory(path))
     throw IoError(path, "is a folder, not an intrinsics file");
-  RefuseNulBytes(path);
+  RefuseWhatOpenCvCannotParse(path);
   try {
     cv::FileStorage storage(path, cv::FileStorage::READ);
     if (!storage.isOpened()) {

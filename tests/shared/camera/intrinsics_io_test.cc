@@ -227,6 +227,29 @@ TEST(IntrinsicsIoTest, MalformedYamlNamesTheFile) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 3);
   }
+  // Found by intrinsics_fuzzer this stop: OpenCV 4.6's XML parser crashed
+  // (a null pointer) on an attribute cut off before its value at the end of
+  // the file, and its YAML parser looped for ever on "---" with text after
+  // it followed by a "--" line. Both are refused before OpenCV sees them.
+  const std::string cut = dir.File("cut.xml");
+  for (const char* text :
+       {"<?xml version= ", "<?xml version=\"1.0\"?>\n<opencv_storage>\n<a x=\n\n",
+        "<?xml version=\"1.0\"?>\n<opencv_storage>\n<a>\n <?xml version= "}) {
+    WriteTextFile(cut, text);
+    ExpectInputError(cut, "", "attribute without its value");
+  }
+  const std::string marker = dir.File("marker.yml");
+  WriteTextFile(marker, "%YAML:1.0\n---Y: 0\n--\n-");
+  ExpectInputError(marker, "", "document marker");
+  try {
+    ReadIntrinsics(marker);
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2);
+  }
+  // A marker with a space after it is still a marker: the file is read on
+  // (and refused here for its missing field, not its marker).
+  WriteTextFile(marker, "%YAML:1.0\n--- \nimage_width: 640\n");
+  ExpectInputError(marker, "image_height", "missing");
 }
 
 // The inputs intrinsics_fuzzer found (crashes, overflows, escaping
@@ -240,7 +263,7 @@ TEST(IntrinsicsIoTest, FuzzFindingsAreRefused) {
     EXPECT_THROW(ReadIntrinsics(entry.path().string()), InputError);
     ++files;
   }
-  EXPECT_GE(files, 5);
+  EXPECT_GE(files, 9);
 }
 
 TEST(IntrinsicsIoTest, WriteRefusesUnknownExtensionAndBadCamera) {
