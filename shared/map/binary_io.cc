@@ -1,9 +1,7 @@
 #include "shared/map/binary_io.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cstring>
-#include <filesystem>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -51,13 +49,8 @@ uint32_t MemoryByteSource::Crc32(uint64_t offset, uint64_t size) {
   return bimodal::Crc32({reinterpret_cast<const char*>(data), static_cast<size_t>(size)});
 }
 
-FileByteSource::FileByteSource(std::string path) : path_(std::move(path)) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path_, error)) {
-    throw IoError(path_, "is a directory, not a file");
-  }
-  in_.open(path_, std::ios::binary);
-  if (!in_) throw IoError(path_, std::string("cannot open for reading: ") + std::strerror(errno));
+FileByteSource::FileByteSource(std::string path)
+    : path_(std::move(path)), in_(OpenInputFile(path_)) {
   in_.seekg(0, std::ios::end);
   const std::streamoff end = in_.tellg();
   if (!in_ || end < 0) throw IoError(path_, "cannot seek: not a regular file");

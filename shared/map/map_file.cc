@@ -36,7 +36,9 @@ constexpr size_t kMinInputBytes = 4 + 8 + 4;
 
 // ---------------------------------------------------------------- encoding
 
-std::string EncodeOrigin(const Geodetic& origin) {
+// Each section's encoder and decoder take the whole map, as SectionCodec holds them.
+std::string EncodeOrigin(const Map& map) {
+  const Geodetic& origin = *map.origin;
   ByteWriter out;
   out.F64(origin.lat_deg);
   out.F64(origin.lon_deg);
@@ -44,7 +46,8 @@ std::string EncodeOrigin(const Geodetic& origin) {
   return out.Release();
 }
 
-std::string EncodeCameras(const std::vector<MapCamera>& cameras) {
+std::string EncodeCameras(const Map& map) {
+  const std::vector<MapCamera>& cameras = map.cameras;
   ByteWriter out;
   out.Count(cameras.size());
   for (const MapCamera& entry : cameras) {
@@ -96,7 +99,8 @@ void EncodeKeyFrame(const KeyFrame& frame, ByteWriter& out) {
   out.Bytes(frame.signature.data(), frame.signature.size());
 }
 
-std::string EncodeKeyFrames(const std::vector<KeyFrame>& frames) {
+std::string EncodeKeyFrames(const Map& map) {
+  const std::vector<KeyFrame>& frames = map.key_frames;
   ByteWriter out;
   out.Count(frames.size());
   for (const KeyFrame& frame : frames) EncodeKeyFrame(frame, out);
@@ -113,7 +117,8 @@ std::string EncodeKeyFrames(const std::vector<KeyFrame>& frames) {
   return out.Release();
 }
 
-std::string EncodeLandmarks(const std::vector<Landmark>& landmarks) {
+std::string EncodeLandmarks(const Map& map) {
+  const std::vector<Landmark>& landmarks = map.landmarks;
   ByteWriter out;
   out.Count(landmarks.size());
   for (const Landmark& landmark : landmarks) {
@@ -132,7 +137,8 @@ std::string EncodeLandmarks(const std::vector<Landmark>& landmarks) {
   return out.Release();
 }
 
-std::string EncodeBuildInfo(const BuildInfo& build) {
+std::string EncodeBuildInfo(const Map& map) {
+  const BuildInfo& build = map.build;
   ByteWriter out;
   out.String(build.project_version);
   out.Count(build.parameters.size());
@@ -313,11 +319,6 @@ void DecodeBuildInfo(ByteReader& in, Map& map) {
 
 // ---------------------------------------------------------------- sections
 
-std::string EncodeOriginOf(const Map& map) { return EncodeOrigin(*map.origin); }
-std::string EncodeCamerasOf(const Map& map) { return EncodeCameras(map.cameras); }
-std::string EncodeKeyFramesOf(const Map& map) { return EncodeKeyFrames(map.key_frames); }
-std::string EncodeLandmarksOf(const Map& map) { return EncodeLandmarks(map.landmarks); }
-std::string EncodeBuildInfoOf(const Map& map) { return EncodeBuildInfo(map.build); }
 bool HasOrigin(const Map& map) { return map.origin.has_value(); }
 
 struct SectionCodec {
@@ -332,11 +333,11 @@ struct SectionCodec {
 
 // In the order the writer puts them.
 constexpr SectionCodec kCodecs[] = {
-    {"ORIG", 1, kMapSectionRequired, false, DecodeOrigin, EncodeOriginOf, HasOrigin},
-    {"CAMS", 1, kMapSectionRequired, true, DecodeCameras, EncodeCamerasOf, nullptr},
-    {"KFRM", 1, kMapSectionRequired, true, DecodeKeyFrames, EncodeKeyFramesOf, nullptr},
-    {"LMKS", 1, kMapSectionRequired, true, DecodeLandmarks, EncodeLandmarksOf, nullptr},
-    {"BILD", 1, 0, false, DecodeBuildInfo, EncodeBuildInfoOf, nullptr},
+    {"ORIG", 1, kMapSectionRequired, false, DecodeOrigin, EncodeOrigin, HasOrigin},
+    {"CAMS", 1, kMapSectionRequired, true, DecodeCameras, EncodeCameras, nullptr},
+    {"KFRM", 1, kMapSectionRequired, true, DecodeKeyFrames, EncodeKeyFrames, nullptr},
+    {"LMKS", 1, kMapSectionRequired, true, DecodeLandmarks, EncodeLandmarks, nullptr},
+    {"BILD", 1, 0, false, DecodeBuildInfo, EncodeBuildInfo, nullptr},
 };
 constexpr size_t kNumCodecs = std::size(kCodecs);
 

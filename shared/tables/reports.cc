@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <deque>
-#include <iterator>
 #include <stdexcept>
 #include <unordered_map>
 #include <utility>
@@ -108,17 +107,17 @@ class ReportsBuilder {
         report.track_id = std::move(parsed.track_id);
         report.time_s = parsed.time_s;
         report.line = parsed.measurement.line;
-        held_.push_back(std::move(report));
-        held_done_.push_back(false);
+        held_.push_back({std::move(report), false});
       } else {
-        const Report& report = held_[slot.index - first_held_];
+        const Report& report = held_[slot.index - first_held_].report;
         CheckAgrees(table, row, "track_id", report, parsed.track_id, report.track_id);
         CheckAgrees(table, row, "time_s", report, parsed.time_s, report.time_s);
       }
       const size_t index = slot.index - first_held_;
-      AddMeasurement(table, row, std::move(parsed.measurement), options_, stats_, &held_[index]);
+      AddMeasurement(table, row, std::move(parsed.measurement), options_, stats_,
+                     &held_[index].report);
       if (rows_left_ != nullptr && --slot.rows_left == 0) {
-        held_done_[index] = true;
+        held_[index].complete = true;
         slot_of_.erase(it);
         HandOnCompleted();
       }
@@ -131,9 +130,12 @@ class ReportsBuilder {
     if (rows_left_ != nullptr && (!held_.empty() || !rows_left_->empty())) {
       throw IoError(path, "the file changed between its two reads");
     }
-    std::vector<Report> reports(std::make_move_iterator(held_.begin()),
-                                std::make_move_iterator(held_.end()));
-    for (Report& report : reports) report.cells.shrink_to_fit();
+    std::vector<Report> reports;
+    reports.reserve(held_.size());
+    for (Held& held : held_) {
+      held.report.cells.shrink_to_fit();
+      reports.push_back(std::move(held.report));
+    }
     return reports;
   }
 
@@ -141,6 +143,10 @@ class ReportsBuilder {
   struct Slot {
     size_t index = 0;      // of the report since the first, in order of first appearance
     size_t rows_left = 0;  // with row counts: rows not yet read
+  };
+  struct Held {
+    Report report;
+    bool complete = false;  // all its rows read
   };
 
   size_t TakeRowCount(const CsvTable& table, size_t row, const std::string& report_id) {
@@ -155,11 +161,10 @@ class ReportsBuilder {
   }
 
   void HandOnCompleted() {
-    while (!held_.empty() && held_done_.front()) {
-      held_.front().cells.shrink_to_fit();
-      on_report_(held_.front());
+    while (!held_.empty() && held_.front().complete) {
+      held_.front().report.cells.shrink_to_fit();
+      on_report_(held_.front().report);
       held_.pop_front();
-      held_done_.pop_front();
       ++first_held_;
     }
   }
@@ -169,9 +174,8 @@ class ReportsBuilder {
   ReportsStats* stats_;
   std::unordered_map<std::string, size_t>* rows_left_;
   std::function<void(Report&)> on_report_;
-  std::deque<Report> held_;     // from the first not handed on, in order of first appearance
-  std::deque<bool> held_done_;  // whether each held report has all its rows
-  size_t first_held_ = 0;       // index of held_.front()
+  std::deque<Held> held_;  // from the first not handed on, in order of first appearance
+  size_t first_held_ = 0;  // index of held_.front()
   std::unordered_map<std::string, Slot> slot_of_;  // of the reports begun and not complete
 };
 

@@ -43,11 +43,17 @@ void RenameIntoPlace(const std::string& temporary, const std::string& path) {
 
 }  // namespace
 
-std::string ReadFileToString(const std::string& path) {
+std::ifstream OpenInputFile(const std::string& path) {
   std::error_code error;
   if (fs::is_directory(path, error)) throw IoError(path, "is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "cannot open for reading: " + ErrnoText());
+  return in;
+}
+
+std::string ReadFileToString(const std::string& path) {
+  std::ifstream in = OpenInputFile(path);
+  std::error_code error;
   if (fs::is_regular_file(path, error)) {
     // One read of the known size: several times faster than streaming the
     // buffer into a growing string, and no spare capacity.

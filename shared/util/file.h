@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <fstream>
 #include <functional>
 #include <ostream>
 #include <string>
@@ -12,6 +13,9 @@
 
 namespace bimodal {
 
+// Opens a file for binary reading; throws IoError naming the path when it is
+// a directory or cannot be opened.
+std::ifstream OpenInputFile(const std::string& path);
 // Reads a whole file; throws IoError naming the path when it cannot.
 std::string ReadFileToString(const std::string& path);
 
