@@ -268,6 +268,38 @@ Eigen::Vector2d CentralMean(const std::vector<Eigen::Vector2d>& points, int shif
   return center;
 }
 
+struct ModeChoice {
+  int mode = -1;
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+};
+
+// The mode whose particles within radius_m of their own central mean are the
+// most (the posterior mass of "the phone is within radius_m of this
+// answer"); ties, and a radius of 0, go to the mode with more particles, and
+// then to the lower mode. `modes` maps each mode to its particles' positions.
+ModeChoice ChooseMode(const std::map<int, std::vector<Eigen::Vector2d>>& modes,
+                      const FusionOptions& options) {
+  ModeChoice best;
+  size_t best_near = 0, best_size = 0;
+  bool any = false;
+  for (const auto& [mode, members] : modes) {
+    const Eigen::Vector2d center = CentralMean(members, options.estimate_shifts);
+    size_t near = 0;
+    if (options.decision_radius_m > 0.0) {
+      for (const Eigen::Vector2d& x : members) {
+        near += (x - center).norm() <= options.decision_radius_m ? 1 : 0;
+      }
+    }
+    if (!any || near > best_near || (near == best_near && members.size() > best_size)) {
+      best = {mode, center};
+      best_near = near;
+      best_size = members.size();
+      any = true;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 void FusionOptions::Check() const {
@@ -288,6 +320,7 @@ void FusionOptions::Check() const {
   CheckOption(domain_margin_m >= 0.0, "fusion domain_margin_m must be >= 0");
   CheckOption(coverage > 0.0 && coverage < 1.0, "fusion coverage must be in (0, 1)");
   CheckOption(estimate_shifts >= 0, "fusion estimate_shifts must be >= 0");
+  CheckOption(decision_radius_m >= 0.0, "fusion decision_radius_m must be >= 0");
   CheckOption(acceleration_sigma_mps2 > 0.0 && max_speed_mps > 0.0 &&
                   initial_speed_sigma_mps >= 0.0 && max_gap_s > 0.0,
               "fusion motion options must be > 0");
@@ -443,30 +476,26 @@ FusionEstimate FusionFilter::Update(std::optional<double> time_s, const RadioEvi
   estimate.cloud = std::move(report.positions);
   estimate.cloud_weights = std::move(report.weights);
   // From the resampled, moved cloud (equal weights): the modes' posterior,
-  // and the estimate as the mean of the particles in the most probable
-  // visual mode (eq. 9 given the mode: a mixture's overall mean can lie
-  // between a right fix and the radio's place, where the phone is not);
-  // covariance and radius about it hold all the particles.
-  std::map<int, int> modes;
+  // and the estimate as the mean of the particles in one visual mode (eq. 9
+  // given the mode: a mixture's overall mean can lie between a right fix and
+  // the radio's place, where the phone is not); covariance and radius about
+  // it hold all the particles.
+  std::map<int, std::vector<Eigen::Vector2d>> modes;
+  std::vector<Eigen::Vector2d> positions;
   int relocated = 0;
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
   for (const FusionParticle& p : particles_) {
-    ++modes[p.visual];
+    modes[p.visual].push_back(p.position);
+    positions.push_back(p.position);
     relocated += p.relocated ? 1 : 0;
     velocity += p.velocity;
   }
   const double n = static_cast<double>(std::max<size_t>(particles_.size(), 1));
   estimate.velocity = velocity / n;
   estimate.relocated_share = relocated / n;
-  const int mode = std::max_element(modes.begin(), modes.end(), [](const auto& a, const auto& b) {
-                     return a.second < b.second;
-                   })->first;
-  std::vector<Eigen::Vector2d> positions, in_mode;
-  for (const FusionParticle& p : particles_) {
-    positions.push_back(p.position);
-    if (p.visual == mode) in_mode.push_back(p.position);
-  }
-  estimate.position_in_enu = CentralMean(in_mode, options_.estimate_shifts);
+  const ModeChoice choice = ChooseMode(modes, options_);
+  const int mode = choice.mode;
+  estimate.position_in_enu = choice.center;
   estimate.covariance.setZero();
   for (const Eigen::Vector2d& x : positions) {
     estimate.covariance +=
@@ -479,9 +508,9 @@ FusionEstimate FusionFilter::Update(std::optional<double> time_s, const RadioEvi
   }
   estimate.radius_m = CoverageQuantile(distances, options_.coverage);
   if (vision) {
-    int right = 0;
-    for (const auto& [m, count] : modes) right += m >= 1 ? count : 0;
-    estimate.vision_right_probability = right / n;
+    size_t right = 0;
+    for (const auto& [m, members] : modes) right += m >= 1 ? members.size() : 0;
+    estimate.vision_right_probability = static_cast<double>(right) / n;
     if (mode >= 1) estimate.vision_place = vision->candidates[static_cast<size_t>(mode - 1)].place;
   }
   const bool vision_decides = mode >= 1;

@@ -78,10 +78,23 @@ struct FusionOptions {
   // pose, grown by this much (m).
   double domain_margin_m = 50.0;
   double coverage = 0.95;  // share of estimates the radius should hold
-  // The estimate: the mean of the most probable mode's particles, shifted
-  // this many times to the mean of the half nearest it (0: the plain mean,
-  // eq. 9 given the mode).
+  // The estimate: the mean of one mode's particles, shifted this many times
+  // to the mean of the half nearest it (0: the plain mean, eq. 9 given the
+  // mode).
   int estimate_shifts = 10;
+  // Which mode: the one with the most posterior mass within this distance
+  // (m) of its own estimate, the answer most likely right to within it. 50
+  // m is the FCC's E911 horizontal benchmark (a dispatchable location). A
+  // right fix holds its probability within the pose's metres; the wrong-fix
+  // mode spreads its larger share over the radio's hundreds, so a fix less
+  // probable than the radio's account can still be the better answer; one
+  // the radio all but rules out is not. 0: the most probable mode, whatever
+  // its spread. The sample and city scenes (shots as sent, and 30% wrong):
+  // 0 left a right fix of P(right) 0.43 at the radio's 238 m error; 5 m
+  // took fixes of P(right) 0.002 in the city; 20 and 50 m kept every right
+  // fix and cut the city's 95th percentile as sent from 140 to 95 m; 150 m
+  // lost the 0.43 fix again.
+  double decision_radius_m = 50.0;
   // Tracking.
   double acceleration_sigma_mps2 = 1.5;
   double max_speed_mps = 40.0;
@@ -138,8 +151,9 @@ struct FusionEstimate {
   // report: the motion model's prediction) or "failed" (no evidence at all).
   std::string status = "failed";
   std::string reason;
-  // The mean of the particles in the most probable visual mode (all of them
-  // without a shot), shifted towards their densest half (estimate_shifts);
+  // The mean of the particles in the chosen visual mode (all of them without
+  // a shot), shifted towards their densest half (estimate_shifts); the mode
+  // is the one with the most mass within decision_radius_m of its mean;
   // covariance and radius about it hold the whole cloud.
   Eigen::Vector2d position_in_enu = Eigen::Vector2d::Zero();
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
@@ -154,7 +168,7 @@ struct FusionEstimate {
   double log_evidence = 0.0;
   bool radio_used = false, vision_used = false;
   double vision_right_probability = 0.0;  // posterior P(visual mode >= 1)
-  int vision_place = -1;  // the place of the most probable visual mode, or -1 (wrong, no shot)
+  int vision_place = -1;         // the place of the chosen visual mode, or -1 (wrong, no shot)
   double relocated_share = 0.0;  // posterior weight of relocated particles
   bool restarted = false;        // a fresh cloud (first report or a gap)
   // The weighted cloud behind the estimate (for drawing).

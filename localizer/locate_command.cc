@@ -76,6 +76,12 @@ void AddLocateCommand(CLI::App& app, LocateCommand& c) {
       ->add_option("--vision-prior", f.vision_prior_accepted,
                    "Probability that an accepted shot's best place is right")
       ->capture_default_str();
+  locate
+      ->add_option("--decision-radius", f.decision_radius_m,
+                   "The estimate is the mode (the shot's fix, another place, or the fix "
+                   "wrong) with the most probability within this many metres of its mean; 0: "
+                   "the most probable mode")
+      ->capture_default_str();
   locate->add_option("--max-speed", f.max_speed_mps, "Fastest the phone moves when tracking (m/s)")
       ->capture_default_str();
   locate

@@ -95,6 +95,42 @@ TEST(FusionTest, AWrongVisualFixFarAwayIsRejected) {
   EXPECT_NEAR(e.radius_m, 2.4477 * kRadioSigma, 12.0);
 }
 
+TEST(FusionTest, AConcentratedFixLessProbableThanTheRadioIsTheAnswer) {
+  // A radio of 100 m sigma (the city's). The fix 370 m from its peak: odds
+  // 0.9 / 0.1 times exp(-370^2 / (2 100^2)) * 1700^2 / (2 pi 100^2) = 0.45,
+  // so P(right) = 0.31 (seeds 1-20: 0.308 mean, 0.025 sd; the fix chosen
+  // every time, 0.052 m from it at worst). The right mode holds that within
+  // the fix's 0.3 m; the wrong mode's 0.69 spreads as the radio, 11.8% of it
+  // within 50 m of its mean (0.081). So the answer most likely within
+  // decision_radius_m (50 m) is the fix; the most probable mode is the
+  // radio's.
+  const RadioEvidence radio = Radio({100.0, 50.0}, 100.0);
+  const VisionEvidence vision = Vision({470.0, 50.0});
+  const FusionEstimate e = Single(&radio, &vision);
+  EXPECT_NEAR(e.vision_right_probability, 0.31, 0.1);
+  EXPECT_EQ(e.vision_place, 0);
+  EXPECT_NEAR((e.position_in_enu - Eigen::Vector2d(470.0, 50.0)).norm(), 0.0, 0.1);
+  // The radius holds the whole cloud, the radio's part too.
+  EXPECT_GT(e.radius_m, 370.0);
+
+  FusionOptions options;
+  options.particles = 4000;
+  options.decision_radius_m = 0.0;  // the most probable mode
+  FusionFilter filter(options);
+  const FusionEstimate probable = filter.Update(std::nullopt, &radio, &vision);
+  EXPECT_EQ(probable.vision_place, -1);
+  EXPECT_NEAR((probable.position_in_enu - Eigen::Vector2d(100.0, 50.0)).norm(), 0.0, 20.0);
+
+  // 440 m: odds 0.026, P(right) = 0.025, below the wrong mode's 0.115
+  // within 50 m: the radio's answer (seeds 1-20: P 0.026 mean, 0.0024 sd;
+  // the radio's mode every time, 15.1 m from the peak at worst).
+  const VisionEvidence unlikely = Vision({540.0, 50.0});
+  const FusionEstimate u = Single(&radio, &unlikely);
+  EXPECT_NEAR(u.vision_right_probability, 0.025, 0.02);
+  EXPECT_EQ(u.vision_place, -1);
+  EXPECT_NEAR((u.position_in_enu - Eigen::Vector2d(100.0, 50.0)).norm(), 0.0, 20.0);
+}
+
 TEST(FusionTest, VisionAloneAndNoEvidence) {
   // Without radio, the odds stay at the prior (0.9 right); the estimate is
   // the right mode's mean (Monte Carlo error above), the radius holds the
@@ -265,6 +301,9 @@ TEST(FusionTest, BadOptionsAreRefused) {
   EXPECT_THROW(FusionFilter{options}, ConfigError);
   options = FusionOptions();
   options.correction.target_ess = 1.0;
+  EXPECT_THROW(FusionFilter{options}, ConfigError);
+  options = FusionOptions();
+  options.decision_radius_m = -1.0;
   EXPECT_THROW(FusionFilter{options}, ConfigError);
 }
 
