@@ -273,16 +273,26 @@ struct ModeChoice {
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
 };
 
-// The mode whose particles within radius_m of their own central mean are the
-// most (the posterior mass of "the phone is within radius_m of this
-// answer"); ties, and a radius of 0, go to the mode with more particles, and
-// then to the lower mode. `modes` maps each mode to its particles' positions.
+// The mode with the most of its own particles within decision_radius_m of
+// its own central mean (the posterior mass of "this account is true and the
+// phone is within decision_radius_m of its answer"), among the modes holding
+// at least decision_min_share of the cloud (all of them if none does); ties,
+// and a radius of 0, go to the mode with more particles, and then to the
+// lower mode. `modes` maps each mode to its particles' positions.
 ModeChoice ChooseMode(const std::map<int, std::vector<Eigen::Vector2d>>& modes,
                       const FusionOptions& options) {
+  size_t total = 0, largest = 0;
+  for (const auto& [mode, members] : modes) {
+    total += members.size();
+    largest = std::max(largest, members.size());
+  }
+  const double min_size = std::min(options.decision_min_share * static_cast<double>(total),
+                                   static_cast<double>(largest));
   ModeChoice best;
   size_t best_near = 0, best_size = 0;
   bool any = false;
   for (const auto& [mode, members] : modes) {
+    if (static_cast<double>(members.size()) < min_size) continue;
     const Eigen::Vector2d center = CentralMean(members, options.estimate_shifts);
     size_t near = 0;
     if (options.decision_radius_m > 0.0) {
@@ -321,6 +331,8 @@ void FusionOptions::Check() const {
   CheckOption(coverage > 0.0 && coverage < 1.0, "fusion coverage must be in (0, 1)");
   CheckOption(estimate_shifts >= 0, "fusion estimate_shifts must be >= 0");
   CheckOption(decision_radius_m >= 0.0, "fusion decision_radius_m must be >= 0");
+  CheckOption(decision_min_share >= 0.0 && decision_min_share <= 1.0,
+              "fusion decision_min_share must be in [0, 1]");
   CheckOption(acceleration_sigma_mps2 > 0.0 && max_speed_mps > 0.0 &&
                   initial_speed_sigma_mps >= 0.0 && max_gap_s > 0.0,
               "fusion motion options must be > 0");

@@ -95,6 +95,11 @@ struct FusionOptions {
   // fix and cut the city's 95th percentile as sent from 140 to 95 m; 150 m
   // lost the 0.43 fix again.
   double decision_radius_m = 50.0;
+  // A mode with less of the cloud than this share is not an answer by
+  // decision_radius_m (unless no mode has as much): under a radio thousands
+  // of metres wide a fix of P(right) 0.01 would win, and its share and mean
+  // are then a few particles' noise (5%: 50 of 1000).
+  double decision_min_share = 0.05;
   // Tracking.
   double acceleration_sigma_mps2 = 1.5;
   double max_speed_mps = 40.0;

@@ -1,6 +1,7 @@
 // The fusion filter (fusion.h) on evidence of known shape: a Gaussian radio
-// likelihood (sigma 30 m) and visual candidates (sigma 0.3 m), single shot
-// and tracked, so that the right answers are known in closed form.
+// likelihood (sigma 30 m unless a test says otherwise) and visual candidates
+// (sigma 0.3 m), single shot and tracked, so that the right answers are
+// known in closed form.
 #include "localizer/fusion.h"
 
 #include <cmath>
@@ -97,11 +98,11 @@ TEST(FusionTest, AWrongVisualFixFarAwayIsRejected) {
 
 TEST(FusionTest, AConcentratedFixLessProbableThanTheRadioIsTheAnswer) {
   // A radio of 100 m sigma (the city's). The fix 370 m from its peak: odds
-  // 0.9 / 0.1 times exp(-370^2 / (2 100^2)) * 1700^2 / (2 pi 100^2) = 0.45,
+  // 0.9 / 0.1 times exp(-370^2 / (2 100^2)) * 1700^2 / (2 pi 100^2) = 0.44,
   // so P(right) = 0.31 (seeds 1-20: 0.308 mean, 0.025 sd; the fix chosen
   // every time, 0.052 m from it at worst). The right mode holds that within
   // the fix's 0.3 m; the wrong mode's 0.69 spreads as the radio, 11.8% of it
-  // within 50 m of its mean (0.081). So the answer most likely within
+  // within 50 m of its mean (0.082). So the answer most likely within
   // decision_radius_m (50 m) is the fix; the most probable mode is the
   // radio's.
   const RadioEvidence radio = Radio({100.0, 50.0}, 100.0);
@@ -115,10 +116,12 @@ TEST(FusionTest, AConcentratedFixLessProbableThanTheRadioIsTheAnswer) {
 
   FusionOptions options;
   options.particles = 4000;
+  options.seed = 1;                 // Single's
   options.decision_radius_m = 0.0;  // the most probable mode
   FusionFilter filter(options);
   const FusionEstimate probable = filter.Update(std::nullopt, &radio, &vision);
   EXPECT_EQ(probable.vision_place, -1);
+  EXPECT_EQ(probable.vision_right_probability, e.vision_right_probability);  // the same cloud
   EXPECT_NEAR((probable.position_in_enu - Eigen::Vector2d(100.0, 50.0)).norm(), 0.0, 20.0);
 
   // 440 m: odds 0.026, P(right) = 0.025, below the wrong mode's 0.115
@@ -129,6 +132,32 @@ TEST(FusionTest, AConcentratedFixLessProbableThanTheRadioIsTheAnswer) {
   EXPECT_NEAR(u.vision_right_probability, 0.025, 0.02);
   EXPECT_EQ(u.vision_place, -1);
   EXPECT_NEAR((u.position_in_enu - Eigen::Vector2d(100.0, 50.0)).norm(), 0.0, 20.0);
+}
+
+TEST(FusionTest, AModeWithTooSmallAShareIsNoAnswer) {
+  // A radio of 500 m sigma, the fix 2216 m from its peak: odds 0.9 / 0.1
+  // times exp(-2216^2 / (2 500^2)) * 8100^2 / (2 pi 500^2) = 0.020, P(right)
+  // = 0.020: some 80 of 4000 particles. Within 50 m of the radio's mean lies
+  // 0.5% of its 0.98 (about 20 particles), so by decision_radius_m alone
+  // the fix would be the answer; below decision_min_share (5%) it is not.
+  // Seeds 1-20: P 0.0201 mean, 0.0025 sd; the radio's mode every time, 66 m
+  // from its peak at worst (a 500 m posterior); without the floor the fix
+  // every time, 0.17 m from it at worst (some 80 particles).
+  const RadioEvidence radio = Radio({100.0, 50.0}, 500.0);
+  const VisionEvidence vision = Vision({2316.0, 50.0});
+  const FusionEstimate e = Single(&radio, &vision);
+  EXPECT_NEAR(e.vision_right_probability, 0.02, 0.015);
+  EXPECT_EQ(e.vision_place, -1);
+  EXPECT_NEAR((e.position_in_enu - Eigen::Vector2d(100.0, 50.0)).norm(), 0.0, 100.0);
+
+  FusionOptions options;
+  options.particles = 4000;
+  options.seed = 1;
+  options.decision_min_share = 0.0;
+  FusionFilter filter(options);
+  const FusionEstimate any = filter.Update(std::nullopt, &radio, &vision);
+  EXPECT_EQ(any.vision_place, 0);
+  EXPECT_NEAR((any.position_in_enu - Eigen::Vector2d(2316.0, 50.0)).norm(), 0.0, 0.3);
 }
 
 TEST(FusionTest, VisionAloneAndNoEvidence) {
@@ -304,6 +333,9 @@ TEST(FusionTest, BadOptionsAreRefused) {
   EXPECT_THROW(FusionFilter{options}, ConfigError);
   options = FusionOptions();
   options.decision_radius_m = -1.0;
+  EXPECT_THROW(FusionFilter{options}, ConfigError);
+  options = FusionOptions();
+  options.decision_min_share = 1.5;
   EXPECT_THROW(FusionFilter{options}, ConfigError);
 }
 
