@@ -82,8 +82,9 @@ struct FusionOptions {
   // to the mean of the half nearest it (0: the plain mean, eq. 9 given the
   // mode).
   int estimate_shifts = 10;
-  // Which mode: the one with the most posterior mass within this distance
-  // (m) of its own estimate, the answer most likely right to within it. 50
+  // Which mode: the one with the most of its own posterior mass within this
+  // distance (m) of its own estimate, the answer most likely right to within
+  // it (among the modes holding decision_min_share of the cloud). 50
   // m is the FCC's E911 horizontal benchmark (a dispatchable location). A
   // right fix holds its probability within the pose's metres; the wrong-fix
   // mode spreads its larger share over the radio's hundreds, so a fix less
@@ -158,8 +159,8 @@ struct FusionEstimate {
   std::string reason;
   // The mean of the particles in the chosen visual mode (all of them without
   // a shot), shifted towards their densest half (estimate_shifts); the mode
-  // is the one with the most mass within decision_radius_m of its mean;
-  // covariance and radius about it hold the whole cloud.
+  // is the one with the most of its mass within decision_radius_m of that
+  // mean (FusionOptions); covariance and radius about it hold the whole cloud.
   Eigen::Vector2d position_in_enu = Eigen::Vector2d::Zero();
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
   double radius_m = 0.0;  // smallest circle about the estimate holding `coverage` of the cloud
