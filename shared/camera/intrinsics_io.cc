@@ -51,11 +51,6 @@ std::string OpenCvMessage(const cv::Exception& e) {
 // The largest side of a matrix in an intrinsics file.
 constexpr int kMaxMatrixSide = 16;
 
-// 1-based line of byte `at` of `text`.
-int64_t LineOf(const std::string& text, size_t at) {
-  return 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
-}
-
 // What OpenCV 4.6's FileStorage parser cannot survive, found by
 // intrinsics_fuzzer, refused before OpenCV sees the file; no valid
 // intrinsics file has any of it:
@@ -70,7 +65,7 @@ void RefuseWhatOpenCvCannotParse(const std::string& path) {
   const std::string text = ReadFileToString(path);
   const size_t nul = text.find('\0');
   if (nul != std::string::npos) {
-    throw InputError(path, LineOf(text, nul), "",
+    throw InputError(path, LineOfByte(text, nul), "",
                      "a NUL byte: not a text file (YAML, JSON or XML)");
   }
   const size_t first = text.find_first_not_of(" \t\r\n\xef\xbb\xbf");
@@ -78,7 +73,7 @@ void RefuseWhatOpenCvCannotParse(const std::string& path) {
   if (text[first] == '<') {
     const size_t last = text.find_last_not_of(" \t\r\n");
     if (text[last] == '=') {
-      throw InputError(path, LineOf(text, last), "",
+      throw InputError(path, LineOfByte(text, last), "",
                        "the XML ends in an attribute without its value: the file is cut short");
     }
     return;
@@ -87,7 +82,7 @@ void RefuseWhatOpenCvCannotParse(const std::string& path) {
   for (size_t line = 0; line < text.size();) {
     if (text.compare(line, 3, "---") == 0 && line + 3 < text.size() &&
         std::string_view(" \t\r\n").find(text[line + 3]) == std::string_view::npos) {
-      throw InputError(path, LineOf(text, line), "",
+      throw InputError(path, LineOfByte(text, line), "",
                        "'---' followed by text: a YAML document marker needs a space or the end "
                        "of the line after it");
     }

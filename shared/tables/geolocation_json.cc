@@ -165,11 +165,6 @@ class RequestParser {
   IdPolicy policy_;
 };
 
-int64_t LineOfByte(std::string_view text, size_t byte) {
-  const size_t end = std::min(byte, text.size());
-  return 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(end), '\n');
-}
-
 Report Parse(std::string_view json_text, const std::string& name, IdPolicy policy) {
   Json request;
   try {

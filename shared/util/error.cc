@@ -1,5 +1,6 @@
 #include "shared/util/error.h"
 
+#include <algorithm>
 #include <utility>
 
 namespace bimodal {
@@ -25,6 +26,11 @@ InputError::InputError(std::string file, int64_t line, std::string field, std::s
 
 IoError::IoError(std::string path, const std::string& message)
     : std::runtime_error(path + ": " + message), path_(std::move(path)) {}
+
+int64_t LineOfByte(std::string_view text, size_t byte) {
+  const size_t end = std::min(byte, text.size());
+  return 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(end), '\n');
+}
 
 void CheckOption(bool condition, const std::string& message) {
   if (!condition) throw ConfigError(message);

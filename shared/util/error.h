@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace bimodal {
 
@@ -27,6 +28,10 @@ class InputError : public std::runtime_error {
   std::string field_;
   std::string message_;
 };
+
+// The 1-based line of byte `byte` of `text` (the last line past its end),
+// for an InputError found by offset.
+int64_t LineOfByte(std::string_view text, size_t byte);
 
 // A file that cannot be opened, read, written or renamed.
 class IoError : public std::runtime_error {
