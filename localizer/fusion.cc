@@ -310,6 +310,64 @@ ModeChoice ChooseMode(const std::map<int, std::vector<Eigen::Vector2d>>& modes,
   return best;
 }
 
+// From an equal-weight cloud (resampled and moved): the modes' posterior,
+// and the estimate as the mean of the particles in one visual mode (eq. 9
+// given the mode: a mixture's overall mean can lie between a right fix and
+// the radio's place, where the phone is not); covariance and radius about
+// it hold all the particles; the status. `vision` has candidates or is null.
+void Summarise(const std::vector<FusionParticle>& particles, const RadioEvidence* radio,
+               const VisionEvidence* vision, const FusionOptions& options,
+               FusionEstimate* estimate) {
+  const bool have_radio = radio && radio->log_likelihood;
+  std::map<int, std::vector<Eigen::Vector2d>> modes;
+  std::vector<Eigen::Vector2d> positions;
+  int relocated = 0;
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+  for (const FusionParticle& p : particles) {
+    modes[p.visual].push_back(p.position);
+    positions.push_back(p.position);
+    relocated += p.relocated ? 1 : 0;
+    velocity += p.velocity;
+  }
+  const double n = static_cast<double>(std::max<size_t>(particles.size(), 1));
+  estimate->velocity = velocity / n;
+  estimate->relocated_share = relocated / n;
+  const ModeChoice choice = ChooseMode(modes, options);
+  const int mode = choice.mode;
+  estimate->position_in_enu = choice.center;
+  estimate->covariance.setZero();
+  for (const Eigen::Vector2d& x : positions) {
+    estimate->covariance +=
+        (x - estimate->position_in_enu) * (x - estimate->position_in_enu).transpose();
+  }
+  estimate->covariance /= n;
+  std::vector<double> distances;
+  for (const Eigen::Vector2d& x : positions) {
+    distances.push_back((x - estimate->position_in_enu).norm());
+  }
+  estimate->radius_m = CoverageQuantile(distances, options.coverage);
+  if (vision) {
+    size_t right = 0;
+    for (const auto& [m, members] : modes) right += m >= 1 ? members.size() : 0;
+    estimate->vision_right_probability = static_cast<double>(right) / n;
+    if (mode >= 1) estimate->vision_place = vision->candidates[static_cast<size_t>(mode - 1)].place;
+  }
+  const bool vision_decides = mode >= 1;
+  if (!have_radio && !vision) {
+    estimate->status = "predicted";
+    estimate->reason = "no evidence at this report: the motion model's prediction";
+  } else if (!vision_decides && have_radio && radio->fix.status == RadioStatus::kCoarse &&
+             estimate->restarted) {
+    estimate->status = "coarse";
+    estimate->reason = radio->fix.reason;
+  } else if (!vision_decides && !have_radio) {
+    estimate->status = "coarse";
+    estimate->reason = "the shot's fix is probably wrong, and there is no radio evidence";
+  } else {
+    estimate->status = "ok";
+  }
+}
+
 }  // namespace
 
 void FusionOptions::Check() const {
@@ -340,6 +398,7 @@ void FusionOptions::Check() const {
               "fusion relocation_share must be in [0, 1)");
   CheckOption(track_radio_power > 0.0 && track_radio_power <= 1.0,
               "fusion track_radio_power must be in (0, 1]");
+  CheckOption(smoother_kernels >= 1, "fusion smoother_kernels must be >= 1");
 }
 
 EnuBox EvidenceDomain(const RadioEvidence* radio, const VisionEvidence* vision, double margin_m) {
@@ -487,58 +546,99 @@ FusionEstimate FusionFilter::Update(std::optional<double> time_s, const RadioEvi
   estimate.log_evidence = report.log_evidence;
   estimate.cloud = std::move(report.positions);
   estimate.cloud_weights = std::move(report.weights);
-  // From the resampled, moved cloud (equal weights): the modes' posterior,
-  // and the estimate as the mean of the particles in one visual mode (eq. 9
-  // given the mode: a mixture's overall mean can lie between a right fix and
-  // the radio's place, where the phone is not); covariance and radius about
-  // it hold all the particles.
-  std::map<int, std::vector<Eigen::Vector2d>> modes;
-  std::vector<Eigen::Vector2d> positions;
-  int relocated = 0;
-  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
-  for (const FusionParticle& p : particles_) {
-    modes[p.visual].push_back(p.position);
-    positions.push_back(p.position);
-    relocated += p.relocated ? 1 : 0;
-    velocity += p.velocity;
+  Summarise(particles_, radio, vision, options_, &estimate);
+  return estimate;
+}
+
+CloudSample FusionFilter::Sample(size_t count) const {
+  CloudSample sample;
+  const size_t n = particles_.size();
+  const size_t m = std::min(count, n);
+  for (size_t k = 0; k < m; ++k) {
+    const FusionParticle& p = particles_[k * n / m];
+    sample.positions.push_back(p.position);
+    sample.velocities.push_back(p.velocity);
   }
-  const double n = static_cast<double>(std::max<size_t>(particles_.size(), 1));
-  estimate.velocity = velocity / n;
-  estimate.relocated_share = relocated / n;
-  const ModeChoice choice = ChooseMode(modes, options_);
-  const int mode = choice.mode;
-  estimate.position_in_enu = choice.center;
-  estimate.covariance.setZero();
-  for (const Eigen::Vector2d& x : positions) {
-    estimate.covariance +=
-        (x - estimate.position_in_enu) * (x - estimate.position_in_enu).transpose();
+  return sample;
+}
+
+FusionEstimate FusionFilter::Smooth(const FusionEstimate& filtered, const RadioEvidence* radio,
+                                    const VisionEvidence* vision, const CloudSample& later,
+                                    double dt, Random& random) const {
+  CheckOption(!options_.track_occupancy,
+              "fusion smoothing does not take track_occupancy (the prior would count twice)");
+  if (filtered.status == "failed" || particles_.empty() || later.positions.empty() ||
+      !(dt >= 0.0)) {
+    return filtered;
   }
-  estimate.covariance /= n;
-  std::vector<double> distances;
-  for (const Eigen::Vector2d& x : positions) {
-    distances.push_back((x - estimate.position_in_enu).norm());
+  if (vision && vision->candidates.empty()) vision = nullptr;
+  // The backward prediction: kernels over position and velocity (in forward
+  // time) about the later particles moved back.
+  using Vector4 = Eigen::Matrix<double, 4, 1>;
+  using Matrix4 = Eigen::Matrix<double, 4, 4>;
+  const size_t m = later.positions.size();
+  std::vector<Vector4> centres(m);
+  Vector4 mean = Vector4::Zero();
+  for (size_t j = 0; j < m; ++j) {
+    centres[j] << later.positions[j] + later.velocities[j] * dt, -later.velocities[j];
+    mean += centres[j];
   }
-  estimate.radius_m = CoverageQuantile(distances, options_.coverage);
-  if (vision) {
-    size_t right = 0;
-    for (const auto& [m, members] : modes) right += m >= 1 ? members.size() : 0;
-    estimate.vision_right_probability = static_cast<double>(right) / n;
-    if (mode >= 1) estimate.vision_place = vision->candidates[static_cast<size_t>(mode - 1)].place;
+  mean /= static_cast<double>(m);
+  Matrix4 spread = Matrix4::Zero();
+  for (const Vector4& c : centres) spread += (c - mean) * (c - mean).transpose();
+  spread /= static_cast<double>(m);
+  // Scott's bandwidth in four dimensions, plus the acceleration's spread of
+  // position and velocity over dt, plus 1 m and 0.1 m/s so that it is never flat.
+  Matrix4 kernel = std::pow(static_cast<double>(m), -0.25) * spread;
+  const double q = options_.acceleration_sigma_mps2 * options_.acceleration_sigma_mps2;
+  for (int a = 0; a < 2; ++a) {
+    kernel(a, a) += q * dt * dt * dt * dt / 4.0 + 1.0;
+    kernel(a + 2, a + 2) += q * dt * dt + 0.01;
+    kernel(a, a + 2) += q * dt * dt * dt / 2.0;
+    kernel(a + 2, a) += q * dt * dt * dt / 2.0;
   }
-  const bool vision_decides = mode >= 1;
-  if (!have_radio && !vision) {
-    estimate.status = "predicted";
-    estimate.reason = "no evidence at this report: the motion model's prediction";
-  } else if (!vision_decides && have_radio && radio->fix.status == RadioStatus::kCoarse &&
-             estimate.restarted) {
-    estimate.status = "coarse";
-    estimate.reason = radio->fix.reason;
-  } else if (!vision_decides && !have_radio) {
-    estimate.status = "coarse";
-    estimate.reason = "the shot's fix is probably wrong, and there is no radio evidence";
-  } else {
-    estimate.status = "ok";
+  const Eigen::LLT<Matrix4> llt(kernel);
+  const Matrix4 lower = llt.matrixL();
+  const double log_normaliser =
+      -2.0 * kLog2Pi - lower.diagonal().array().log().sum() - std::log(static_cast<double>(m));
+  const EnuBox domain = EvidenceDomain(radio, vision, options_.domain_margin_m);
+  // The flat share: uniform in position over the domain, the fresh
+  // particles' Gaussian in velocity.
+  const double speed_variance =
+      std::max(options_.initial_speed_sigma_mps * options_.initial_speed_sigma_mps, 0.01);
+  const double log_flat = std::log(options_.relocation_share) - std::log(domain.Area()) - kLog2Pi -
+                          std::log(speed_variance);
+  const double log_kernels = std::log1p(-options_.relocation_share) + log_normaliser;
+  std::vector<double> log_weights(particles_.size());
+  std::vector<double> terms(m);
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    Vector4 x;
+    x << particles_[i].position, particles_[i].velocity;
+    const double log_speed = -0.5 * particles_[i].velocity.squaredNorm() / speed_variance;
+    for (size_t j = 0; j < m; ++j) {
+      terms[j] = -0.5 * lower.triangularView<Eigen::Lower>().solve(x - centres[j]).squaredNorm();
+    }
+    const double kde = log_kernels + LogSumExp(terms);
+    log_weights[i] = options_.relocation_share > 0.0 ? LogSumExp({kde, log_flat + log_speed}) : kde;
   }
+  const std::vector<double> weights = NormalizedWeights(log_weights);
+  std::vector<FusionParticle> smoothed;
+  for (const size_t i : SystematicResample(weights, particles_.size(), random)) {
+    smoothed.push_back(particles_[i]);
+  }
+  FusionEstimate estimate = filtered;
+  estimate.reason.clear();
+  estimate.vision_place = -1;
+  estimate.vision_right_probability = 0.0;
+  Summarise(smoothed, radio, vision, options_, &estimate);
+  estimate.weighted_mean.setZero();
+  estimate.cloud.clear();
+  for (const FusionParticle& p : smoothed) {
+    estimate.weighted_mean += p.position;
+    estimate.cloud.push_back(p.position);
+  }
+  estimate.weighted_mean /= static_cast<double>(smoothed.size());
+  estimate.cloud_weights.assign(smoothed.size(), 1.0 / static_cast<double>(smoothed.size()));
   return estimate;
 }
 

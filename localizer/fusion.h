@@ -36,6 +36,10 @@
 // interval and Gaussian (acceleration_sigma per axis), the speed at most
 // max_speed (a truncated prior); a gap longer than max_gap_s starts again.
 //
+// Smoothing (a whole track at hand): Smooth weighs the cloud at a report by
+// a backward filter's prediction of it, so that each estimate uses the later
+// reports too, without counting any report twice.
+//
 // Each report's evidence is applied by progressive correction
 // (particle_filter.h): the proposal of fresh particles is a mixture of the
 // radio fix (its covariance inflated), the candidate poses (theirs
@@ -121,6 +125,10 @@ struct FusionOptions {
   // and p95 582 m with it, 133.4 and 573 m without; 114.5 and 508 m with a
   // flat prior, whose calibrated temperature suits the tracker better.
   bool track_occupancy = false;
+  // The two-filter smoother (FusionFilter::Smooth): the kernels of its
+  // density of the backward filter's prediction (the backward cloud
+  // thinned to this many particles).
+  int smoother_kernels = 100;
   uint64_t seed = 1;
 
   void Check() const;  // ConfigError naming the field
@@ -197,6 +205,13 @@ struct FusionParticle {
   double parent_radio_log_prior = 0.0;
 };
 
+// A filter's cloud thinned to equal-weight particles' positions and
+// velocities (m, m/s), for the two-filter smoother.
+struct CloudSample {
+  std::vector<Eigen::Vector2d> positions;
+  std::vector<Eigen::Vector2d> velocities;
+};
+
 // One report's evidence as the filter weighs it (fusion.cc): the
 // likelihoods, the mode priors and the proposal of fresh particles.
 class EvidenceModel;
@@ -214,6 +229,29 @@ class FusionFilter {
                         const VisionEvidence* vision);
 
   const std::vector<FusionParticle>& particles() const { return particles_; }
+
+  // Up to `count` of the cloud's particles, evenly spaced (the cloud has
+  // equal weights after Update).
+  CloudSample Sample(size_t count) const;
+
+  // The two-filter smoother's estimate at the last Update (Kitagawa 1996;
+  // Briers, Doucet and Maskell 2010): p(x_t | all reports) is proportional
+  // to this filter's p(x_t | reports up to t) times p(later reports | x_t),
+  // the second being the prediction to t of a filter run backward in time
+  // from the last report (its flat prior makes the two proportional). The
+  // backward filter's cloud at the next report, `dt` s later, is `later`
+  // (its velocities point backward in time); its prediction is a Gaussian
+  // kernel density about each particle moved back by its velocity, the
+  // kernels' covariance the acceleration's over dt plus Scott's bandwidth
+  // of the moved cloud, with relocation_share of it flat over the evidence
+  // domain (the backward filter may be lost). This filter's cloud weighed by
+  // it, resampled and summarised as Update does; `filtered` is the
+  // estimate Update returned, `radio` and `vision` its evidence. The filter
+  // itself is left as it was. Not with track_occupancy (ConfigError): the
+  // prior would count in both directions.
+  FusionEstimate Smooth(const FusionEstimate& filtered, const RadioEvidence* radio,
+                        const VisionEvidence* vision, const CloudSample& later, double dt,
+                        Random& random) const;
 
  private:
   void DrawFresh(const EvidenceModel& model, size_t count);

@@ -20,6 +20,9 @@ void LocateOptions::Check() const {
   radio.Check();
   CheckOption(vision_search_factor >= 0.0, "locate vision_search_factor must be >= 0");
   CheckOption(vision_search_margin_m >= 0.0, "locate vision_search_margin_m must be >= 0");
+  CheckOption(!smoothing || tracking, "locate smoothing needs tracking");
+  CheckOption(!smoothing || !fusion.track_occupancy,
+              "locate smoothing does not take the tracking occupancy prior (it would count twice)");
 }
 
 Locator::Locator(const RadioSetup* setup, std::shared_ptr<const FingerprintModel> fingerprint,
@@ -161,36 +164,78 @@ std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Re
   }
   // Only the first result keeps its particle cloud (for the picture): a
   // cloud is 24 bytes a particle, 24 MB per thousand reports.
-  const auto locate = [&](FusionFilter& filter, LocateResult& result, bool tracked) {
+  const auto prepare = [&](LocateResult& result) {
     if (result.report && locator.setup()) result.radio = locator.RadioOf(*result.report);
-    const RadioEvidence* radio = result.radio ? &*result.radio : nullptr;
     if (result.shot) {
       const Shot shot = load_shot(*result.shot);
-      result.vision = locator.PlaceShot(shot, radio);
+      result.vision = locator.PlaceShot(shot, result.radio ? &*result.radio : nullptr);
       result.visual = locator.VisionOf(*result.vision);
     }
-    const std::optional<double> time = tracked ? result.report->time_s : std::optional<double>();
-    result.estimate = filter.Update(time, radio, result.visual ? &*result.visual : nullptr);
+  };
+  const auto update = [](FusionFilter& filter, const LocateResult& result,
+                         std::optional<double> time) {
+    return filter.Update(time, result.radio ? &*result.radio : nullptr,
+                         result.visual ? &*result.visual : nullptr);
+  };
+  const auto finish = [&](LocateResult& result) {
     if (&result != &results.front()) {
       result.estimate.cloud = {};
       result.estimate.cloud_weights = {};
+      if (result.filtered) {
+        result.filtered->cloud = {};
+        result.filtered->cloud_weights = {};
+      }
     }
     if (on_result) on_result();
   };
   FusionOptions options = locator.options().fusion;
-  for (auto& [track, indices] : tracks) {
+  const bool smoothing = locator.options().smoothing;
+  for (auto& [track, track_indices] : tracks) {
+    std::vector<size_t>& indices = track_indices;  // a lambda cannot capture a binding
     std::stable_sort(indices.begin(), indices.end(), [&](size_t a, size_t b) {
       return *results[a].report->time_s < *results[b].report->time_s;
     });
-    // One seed per track, so that a track's results do not depend on the others.
-    options.seed = SplitMix64(locator.options().fusion.seed ^ StableHash(track));
+    const auto time = [&](size_t k) { return *results[indices[k]].report->time_s; };
+    // One seed per track, so that a track's results do not depend on the
+    // others; the backward filter and the smoother's resampling have their own.
+    const uint64_t track_seed = SplitMix64(locator.options().fusion.seed ^ StableHash(track));
+    // later[k]: the backward filter's cloud at report k (from the track's
+    // last report back to k), thinned.
+    std::vector<CloudSample> later(smoothing ? indices.size() : 0);
+    if (smoothing) {
+      options.seed = SplitMix64(track_seed + 1);
+      FusionFilter backward(options);
+      for (size_t k = indices.size(); k-- > 0;) {
+        prepare(results[indices[k]]);
+        const FusionEstimate e = update(backward, results[indices[k]], -time(k));
+        if (e.status != "failed") {
+          later[k] = backward.Sample(static_cast<size_t>(options.smoother_kernels));
+        }
+      }
+    }
+    options.seed = track_seed;
     FusionFilter filter(options);
-    for (const size_t i : indices) locate(filter, results[i], true);
+    Random smoother_random(SplitMix64(track_seed + 2));
+    for (size_t k = 0; k < indices.size(); ++k) {
+      LocateResult& result = results[indices[k]];
+      if (!smoothing) prepare(result);
+      result.estimate = update(filter, result, time(k));
+      const double dt = k + 1 < indices.size() ? time(k + 1) - time(k) : 0.0;
+      if (smoothing && k + 1 < indices.size() && dt <= options.max_gap_s) {
+        result.filtered = result.estimate;
+        result.estimate = filter.Smooth(*result.filtered, result.radio ? &*result.radio : nullptr,
+                                        result.visual ? &*result.visual : nullptr, later[k + 1], dt,
+                                        smoother_random);
+      }
+      finish(result);
+    }
   }
   for (const size_t i : alone) {
     options.seed = SplitMix64(locator.options().fusion.seed + i);
     FusionFilter filter(options);
-    locate(filter, results[i], false);
+    prepare(results[i]);
+    results[i].estimate = update(filter, results[i], std::nullopt);
+    finish(results[i]);
   }
   return results;
 }
@@ -234,6 +279,11 @@ Json LocateResultJson(const Locator& locator, const LocateResult& result) {
   if (e.vision_place >= 0) used.push_back("vision");
   out["modalities_used"] = used;
   Json estimates = Json::array({fused});
+  if (result.filtered) {
+    Json filtered = FusedFixJson(locator, *result.filtered);
+    filtered["method"] = "filtered";  // the forward filter's, before smoothing
+    estimates.push_back(std::move(filtered));
+  }
   if (result.radio) {
     const Json fix = RadioFixJson(result.radio->fix, frame);
     out["radio"] = RadioObservationJson(result.radio->observation);
@@ -279,6 +329,7 @@ Json LocateResultJson(const Locator& locator, const LocateResult& result) {
       {"restarted", e.restarted},
       {"log_evidence", e.log_evidence},
       {"weighted_mean_enu", {e.weighted_mean.x(), e.weighted_mean.y()}}};
+  if (locator.options().tracking) out["filter"]["smoothed"] = result.filtered.has_value();
   out["estimates"] = std::move(estimates);
   return out;
 }

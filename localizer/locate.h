@@ -37,6 +37,9 @@ struct LocateOptions {
   double vision_search_factor = 2.0;
   double vision_search_margin_m = 50.0;
   bool tracking = false;  // reports of a track_id in time order share a filter
+  // With tracking: each estimate from all the track's reports (the
+  // two-filter smoother, FusionFilter::Smooth), not only those up to it.
+  bool smoothing = false;
 
   void Check() const;  // ConfigError naming the field
 };
@@ -85,13 +88,17 @@ struct LocateResult {
   std::optional<VisionResult> vision;    // with a shot
   std::optional<VisionEvidence> visual;  // its candidates
   FusionEstimate estimate;
+  // With smoothing: the forward filter's estimate (`estimate` is the
+  // smoother's).
+  std::optional<FusionEstimate> filtered;
 };
 
 // Locates every report (with the shot whose report_id it is) and every shot
 // without a report, in input order (reports first). Tracking: the reports of
 // each track_id with a time_s in time order through one filter, the others
-// alone. `load_shot` reads a shot's image (throws on a bad one); `on_result`
-// gets each result as it is made (for progress), in processing order; the
+// alone; with smoothing, a second filter runs through each track backward
+// first and keeps its thinned clouds for the smoother. `load_shot` reads a shot's image (throws on
+// a bad one); `on_result` gets each result as it is made (for progress), in processing order; the
 // return value is in input order. Only the first result keeps its particle
 // cloud (FusionEstimate::cloud), for the picture.
 std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Report>& reports,

@@ -58,6 +58,10 @@ void AddLocateCommand(CLI::App& app, LocateCommand& c) {
   locate->add_flag("--track", c.options.tracking,
                    "Track each track_id over its reports (time_s) with a constant-velocity "
                    "motion model");
+  locate->add_flag("--smooth", c.options.smoothing,
+                   "With --track: each estimate from all of its track's reports, later ones "
+                   "too (a two-filter smoother: a second filter runs backward in time); the "
+                   "forward filter's estimate is kept as the estimate 'filtered'");
   FusionOptions& f = c.options.fusion;
   locate->add_option("--particles", f.particles, "Particles of a fresh cloud; the most kept")
       ->capture_default_str();

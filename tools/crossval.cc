@@ -83,6 +83,9 @@ int Main(int argc, char** argv) {
   app.add_flag("--track", options.track,
                "Also track every test track through all its reports with the fusion filter "
                "(localizer locate --track) on the fold's fingerprint: estimate 'track'");
+  app.add_flag("--smooth", options.locate.smoothing,
+               "With --track: the two-filter smoother too (localizer locate --track --smooth): "
+               "estimate 'smoothed' beside the filter's 'track'");
   FusionOptions& fusion = options.locate.fusion;
   app.add_option("--particles", fusion.particles, "Tracking: particles (the most)")
       ->capture_default_str();

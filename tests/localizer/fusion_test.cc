@@ -276,6 +276,131 @@ TEST(FusionTest, TrackingComesCloseToTheKalmanFilter) {
   EXPECT_LE(coverage, 0.99);
 }
 
+// The Rauch-Tung-Striebel smoother of KalmanTrack's model (Bar-Shalom et al.
+// 2001, 8.6): the optimum the two-filter smoother should come close to.
+std::vector<Eigen::Vector2d> RtsSmooth(double acceleration_sigma, double measurement_sigma,
+                                       double dt, const std::vector<Eigen::Vector2d>& measured) {
+  const double q = acceleration_sigma * acceleration_sigma;
+  const double r = measurement_sigma * measurement_sigma;
+  Eigen::Matrix4d f = Eigen::Matrix4d::Identity();
+  f(0, 2) = f(1, 3) = dt;
+  Eigen::Matrix<double, 4, 2> g = Eigen::Matrix<double, 4, 2>::Zero();
+  g(0, 0) = g(1, 1) = 0.5 * dt * dt;
+  g(2, 0) = g(3, 1) = dt;
+  Eigen::Matrix<double, 2, 4> h = Eigen::Matrix<double, 2, 4>::Zero();
+  h(0, 0) = h(1, 1) = 1.0;
+  const size_t n = measured.size();
+  std::vector<Eigen::Vector4d> xf(n), xp(n);
+  std::vector<Eigen::Matrix4d> pf(n), pp(n);
+  for (size_t k = 0; k < n; ++k) {
+    if (k == 0) {
+      xp[k] << measured[0], 0.0, 0.0;
+      pp[k].setZero();
+      pp[k].diagonal() << 1e8, 1e8, 25.0, 25.0;  // flat in position, 5 m/s in speed
+    } else {
+      xp[k] = f * xf[k - 1];
+      pp[k] = f * pf[k - 1] * f.transpose() + q * g * g.transpose();
+    }
+    const Eigen::Matrix2d s = h * pp[k] * h.transpose() + r * Eigen::Matrix2d::Identity();
+    const Eigen::Matrix<double, 4, 2> gain = pp[k] * h.transpose() * s.inverse();
+    xf[k] = xp[k] + gain * (measured[k] - h * xp[k]);
+    pf[k] = (Eigen::Matrix4d::Identity() - gain * h) * pp[k];
+  }
+  std::vector<Eigen::Vector4d> xs = xf;
+  for (size_t k = n - 1; k-- > 0;) {
+    const Eigen::Matrix4d c = pf[k] * f.transpose() * pp[k + 1].inverse();
+    xs[k] = xf[k] + c * (xs[k + 1] - xp[k + 1]);
+  }
+  std::vector<Eigen::Vector2d> out;
+  for (const Eigen::Vector4d& x : xs) out.emplace_back(x.head<2>());
+  return out;
+}
+
+TEST(FusionTest, SmoothingComesCloseToTheKalmanSmoother) {
+  // The track of TrackingComesCloseToTheKalmanFilter (its seed, so its
+  // truth and measurements): a backward filter over the reversed times, its
+  // clouds thinned, then the forward filter and its smoother.
+  Random random = testing::TestRandom();
+  constexpr int kReports = 150;
+  std::vector<Eigen::Vector2d> truth, measured;
+  Eigen::Vector2d at = Eigen::Vector2d::Zero(), velocity(10.0, 0.0);
+  for (int k = 0; k < kReports; ++k) {
+    if (k > 0) {
+      const Eigen::Vector2d a(random.Normal(0.0, 1.0), random.Normal(0.0, 1.0));
+      at += velocity * 2.0 + 0.5 * a * 4.0;
+      velocity += a * 2.0;
+    }
+    truth.push_back(at);
+    measured.emplace_back(
+        at + Eigen::Vector2d(random.Normal(0.0, kRadioSigma), random.Normal(0.0, kRadioSigma)));
+  }
+  FusionOptions options;
+  options.seed = 3;
+  options.track_radio_power = 1.0;
+  std::vector<RadioEvidence> radio;
+  for (const Eigen::Vector2d& z : measured) radio.push_back(Radio(z));
+  std::vector<CloudSample> later(kReports);
+  FusionOptions backward_options = options;
+  backward_options.seed = 4;
+  FusionFilter backward(backward_options);
+  for (int k = kReports; k-- > 0;) {
+    ASSERT_EQ(backward.Update(-2.0 * k, &radio[size_t(k)], nullptr).status, "ok") << k;
+    later[size_t(k)] = backward.Sample(size_t(options.smoother_kernels));
+    ASSERT_EQ(later[size_t(k)].positions.size(), size_t(options.smoother_kernels));
+  }
+  FusionFilter filter(options);
+  Random smoother_random(5);
+  const std::vector<Eigen::Vector2d> optimum =
+      RtsSmooth(options.acceleration_sigma_mps2, kRadioSigma, 2.0, measured);
+  double filtered_sq = 0.0, smoothed_sq = 0.0, rts_sq = 0.0;
+  int scored = 0, covered = 0;
+  for (int k = 0; k + 1 < kReports; ++k) {
+    const FusionEstimate e = filter.Update(2.0 * k, &radio[size_t(k)], nullptr);
+    const FusionEstimate s =
+        filter.Smooth(e, &radio[size_t(k)], nullptr, later[size_t(k) + 1], 2.0, smoother_random);
+    ASSERT_EQ(s.status, "ok") << k;
+    EXPECT_EQ(s.restarted, k == 0);
+    EXPECT_EQ(s.particles, e.particles);
+    if (k < 10 || k + 10 >= kReports) continue;  // the ends, where either filter starts up
+    filtered_sq += (e.position_in_enu - truth[size_t(k)]).squaredNorm();
+    smoothed_sq += (s.position_in_enu - truth[size_t(k)]).squaredNorm();
+    rts_sq += (optimum[size_t(k)] - truth[size_t(k)]).squaredNorm();
+    covered += (s.position_in_enu - truth[size_t(k)]).norm() <= s.radius_m ? 1 : 0;
+    ++scored;
+  }
+  const double filtered_rms = std::sqrt(filtered_sq / scored);
+  const double smoothed_rms = std::sqrt(smoothed_sq / scored);
+  const double rts_rms = std::sqrt(rts_sq / scored);
+  const double coverage = static_cast<double>(covered) / scored;
+  std::cout << "[ measured ] filtered RMS " << filtered_rms << " m, smoothed " << smoothed_rms
+            << " m, RTS " << rts_rms << " m; coverage " << coverage << "\n";
+  // These seeds: 20.0 m against the RTS's 14.5 and the filter's 28.7 (filter
+  // and backward seeds 1-10 in pairs: 17.4-20.9 m, 1.20-1.44 times the RTS,
+  // 0.61-0.74 times the filter, coverage 0.93-0.97). The two particle
+  // filters' own distance from the Kalman filter and the kernel density's
+  // bandwidth cost the rest.
+  EXPECT_LT(smoothed_rms, 1.5 * rts_rms);
+  EXPECT_LT(smoothed_rms, 0.8 * filtered_rms);
+  EXPECT_GE(coverage, 0.9);
+  EXPECT_LE(coverage, 0.99);
+  // The filter itself is as it was: smoothing leaves its cloud alone.
+  FusionFilter plain(options);
+  FusionFilter again(options);
+  Random other(5);
+  for (int k = 0; k < 5; ++k) {
+    const FusionEstimate a = plain.Update(2.0 * k, &radio[size_t(k)], nullptr);
+    const FusionEstimate b = again.Update(2.0 * k, &radio[size_t(k)], nullptr);
+    EXPECT_EQ(a.position_in_enu, b.position_in_enu);
+    again.Smooth(b, &radio[size_t(k)], nullptr, later[size_t(k) + 1], 2.0, other);
+  }
+  EXPECT_EQ(plain.particles().size(), again.particles().size());
+  EXPECT_EQ(plain.particles().back().position, again.particles().back().position);
+  options.track_occupancy = true;
+  FusionFilter occupied(options);
+  const FusionEstimate o = occupied.Update(0.0, &radio[0], nullptr);
+  EXPECT_THROW(occupied.Smooth(o, &radio[0], nullptr, later[1], 2.0, other), ConfigError);
+}
+
 TEST(FusionTest, AnOccupancyPriorCountsOncePerPosition) {
   // Radio at the origin (sigma 30 m) and a Gaussian prior of sigma 30 m
   // about (60, 0): one report's posterior mean is (30, 0), sigma 21.2 m.

@@ -477,12 +477,47 @@ TEST(RadioCommandTest, LocateFusesReportsAloneAndTracked) {
         {"locate" + inputs + " --radio-method nope", 2, "unknown --radio-method"},
         {"locate" + inputs + " --particles 3", 5, "particles"},
         {"locate" + inputs + " --threshold -1", 5, "error_mean_threshold_m"},
+        {"locate" + inputs + " --smooth", 5, "smoothing needs tracking"},
+        {"locate" + inputs + " --track --smooth --track-occupancy", 5, "occupancy"},
         {"locate -q --cells " + dir.File("cells.csv"), 2, "give reports"}}) {
     const auto run = RunProjectCommand("localizer", arguments + " -o " + dir.File("kept.jsonl"));
     EXPECT_EQ(run.exit_code, code) << arguments << "\n" << run.err;
     EXPECT_THAT(run.err, HasSubstr(fragment)) << arguments;
     EXPECT_EQ(ReadFileToString(dir.File("kept.jsonl")), "kept\n") << arguments;
   }
+}
+
+// `localizer locate --track --smooth`: every report but a track's last
+// smoothed (its later reports weighed in), the forward filter's estimate
+// kept as "filtered"; same seed, same bytes.
+TEST(RadioCommandTest, LocateSmoothsATrack) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.File("cells.csv"), kCells);
+  const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
+  std::string reports = "report_id,track_id,time_s,cell_id,rss_dbm\n";
+  for (int k = 0; k < 10; ++k) {
+    reports += NoiselessRows("k" + std::to_string(k) + ",walk," + std::to_string(2 * k),
+                             Eigen::Vector3d(0.0, 2.0 * k, 0.0));
+  }
+  testing::WriteTextFile(dir.File("reports.csv"), reports);
+  const std::string arguments = "locate -q --track --smooth --cells " + dir.File("cells.csv") +
+                                " --reports " + dir.File("reports.csv");
+  const auto run = RunProjectCommand("localizer", arguments);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::vector<nlohmann::json> results = ReadJsonLines(run.out);
+  ASSERT_EQ(results.size(), 10u);
+  for (int k = 0; k < 10; ++k) {
+    const nlohmann::json& r = results[static_cast<size_t>(k)];
+    EXPECT_EQ(r["status"], "ok") << r.dump();
+    const bool smoothed = k < 9;
+    EXPECT_EQ(r["filter"]["smoothed"], smoothed) << k;
+    EXPECT_EQ(r["estimates"][0]["method"], "fused");
+    EXPECT_EQ(r["estimates"][1]["method"], smoothed ? "filtered" : "ml") << k;
+    const Geodetic at{r["location"]["lat"], r["location"]["lng"], 0.0};
+    const double error = (frame.ToEnu(at) - Eigen::Vector3d(0.0, 2.0 * k, 0.0)).norm();
+    EXPECT_LT(error, r["accuracy"].get<double>()) << k;
+  }
+  EXPECT_EQ(RunProjectCommand("localizer", arguments).out, run.out);
 }
 
 // crb: four masts at phone height 500 m north, south, east and west of the

@@ -86,8 +86,11 @@ TEST(RadioCrossvalRealdataTest, JiadingFingerprintBeatsEveryOtherEstimator) {
 // through all its reports on the fold's fingerprint, scored on every 8th
 // report beside the single-report fingerprint on the same reports. It
 // shortens the tail (a track does not jump where one report's likelihood
-// would); the 50 m median and the coverage are reported by the full
-// run of `crossval --track` in the closing note, not asserted here.
+// would); the two-filter smoother, using the track's later reports too,
+// comes nearer than both (fold 0: medians 48.8 m smoothed, 57.4 m filtered,
+// 59.9 m single-report; 95th percentiles 288, 367 and 471 m). The issue's
+// 50 m median and the coverage are reported by the full run of `crossval
+// --track --smooth` in the closing note, not asserted here.
 TEST(RadioCrossvalRealdataTest, JiadingTrackingShortensTheTail) {
   BIMODAL_REQUIRE_DATA("radio/jiading/nmr.csv");
   const Jiading data = LoadJiading();
@@ -96,6 +99,7 @@ TEST(RadioCrossvalRealdataTest, JiadingTrackingShortensTheTail) {
   options.only_fold = 0;
   options.methods = {RadioMethod::kFingerprint};
   options.track = true;
+  options.locate.smoothing = true;
   const CrossValidationResult result =
       CrossValidateRadio(data.inputs.cells, data.cells_path, data.inputs.reports, data.truth,
                          data.reports_path, options);
@@ -107,6 +111,13 @@ TEST(RadioCrossvalRealdataTest, JiadingTrackingShortensTheTail) {
   EXPECT_EQ(track.reports, fingerprint.reports);
   EXPECT_EQ(track.failed, 0);
   EXPECT_LT(track.p95_m, fingerprint.p95_m);
+  ASSERT_EQ(by_method.count("smoothed"), 1u);
+  const ErrorSummary& smoothed = by_method.at("smoothed");
+  EXPECT_EQ(smoothed.reports, fingerprint.reports);
+  EXPECT_EQ(smoothed.failed, 0);
+  EXPECT_LT(smoothed.median_m, track.median_m);
+  EXPECT_LT(smoothed.median_m, fingerprint.median_m);
+  EXPECT_LT(smoothed.p95_m, track.p95_m);
 }
 
 }  // namespace

@@ -216,7 +216,9 @@ BENCHMARK_CAPTURE(BM_FingerprintEstimate, knn, RadioMethod::kNearestNeighbours);
 // Items: particles x heard cells per update, so items/s is the update cost.
 // Counters over the 200 reports: the median error and the radius's coverage
 // (ml alone: BM_RadioEstimate/ml above), and the mean iterations.
-void BM_FusionUpdate(benchmark::State& state) {
+// The fusion filter's radio evidence of each of the 200 reports: the ml fix,
+// the search box, the likelihood.
+std::vector<RadioEvidence> FusionEvidence() {
   const Problems& problems = GetProblems();
   const auto ml = MakeRadioEstimator(RadioMethod::kMaximumLikelihood, RadioEstimatorOptions());
   std::vector<RadioEvidence> evidence;
@@ -231,6 +233,12 @@ void BM_FusionUpdate(benchmark::State& state) {
     };
     evidence.push_back(std::move(radio));
   }
+  return evidence;
+}
+
+void BM_FusionUpdate(benchmark::State& state) {
+  const Problems& problems = GetProblems();
+  const std::vector<RadioEvidence> evidence = FusionEvidence();
   FusionOptions options;
   options.particles = static_cast<int>(state.range(0));
   options.min_particles = std::min(options.min_particles, options.particles);
@@ -258,6 +266,46 @@ void BM_FusionUpdate(benchmark::State& state) {
   state.counters["filter_iterations"] = iterations / static_cast<double>(errors.size());
 }
 BENCHMARK(BM_FusionUpdate)->Arg(25)->Arg(100)->Arg(300)->Arg(1000)->Arg(3000);
+
+// The two-filter smoother's step (FusionFilter::Smooth, issue 10) beside the
+// tracking update it follows (the baseline): a phone at rest reporting the
+// first report every 2 s, 1000 particles forward, the backward filter's cloud
+// thinned to `kernels` (0: the baseline, the forward filter's Update). Items:
+// particles x kernels per smoothing step (particles x heard cells per update).
+void BM_FusionSmooth(benchmark::State& state, int kernels) {
+  const RadioEvidence evidence = FusionEvidence().front();
+  FusionOptions options;
+  options.smoother_kernels = std::max(kernels, 1);
+  FusionOptions backward_options = options;
+  backward_options.seed = 2;
+  FusionFilter filter(options), backward(backward_options);
+  FusionEstimate last;
+  for (int k = 0; k < 5; ++k) {
+    backward.Update(-2.0 * k, &evidence, nullptr);
+    last = filter.Update(2.0 * k, &evidence, nullptr);
+  }
+  const CloudSample later = backward.Sample(static_cast<size_t>(options.smoother_kernels));
+  Random random(1);
+  double t = 10.0;
+  int64_t items = 0;
+  for (auto _ : state) {
+    if (kernels == 0) {
+      benchmark::DoNotOptimize(filter.Update(t, &evidence, nullptr).position_in_enu);
+      t += 2.0;
+      items += static_cast<int64_t>(filter.particles().size() * evidence.observation.links.size());
+    } else {
+      benchmark::DoNotOptimize(
+          filter.Smooth(last, &evidence, nullptr, later, 2.0, random).position_in_enu);
+      items += static_cast<int64_t>(filter.particles().size() * later.positions.size());
+    }
+  }
+  state.SetItemsProcessed(items);
+  state.counters["particles"] = static_cast<double>(filter.particles().size());
+}
+BENCHMARK_CAPTURE(BM_FusionSmooth, track_update_baseline, 0);
+BENCHMARK_CAPTURE(BM_FusionSmooth, kernels_25, 25);
+BENCHMARK_CAPTURE(BM_FusionSmooth, kernels_100, 100);
+BENCHMARK_CAPTURE(BM_FusionSmooth, kernels_300, 300);
 
 // Training on the 2,000 reports (kernel regression on the grid, no
 // held-out calibration), and the file's size.

@@ -40,7 +40,12 @@ void CrossValidationOptions::Check() const {
   CheckOption(!methods.empty(), "crossval needs at least one method");
   calibration.Check();
   fingerprint.Check();
-  if (track) locate.Check();
+  CheckOption(track || !locate.smoothing, "crossval smoothing needs tracking");
+  if (track) {
+    LocateOptions tracking = locate;  // as the folds use it
+    tracking.tracking = true;
+    tracking.Check();
+  }
 }
 
 CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
@@ -123,9 +128,16 @@ CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
       report.track_seconds_per_report =
           track_timer.ElapsedSeconds() / static_cast<double>(std::max<size_t>(results.size(), 1));
       for (const LocateResult& r : results) {
-        Json fix = FusedFixJson(locator, r.estimate);
+        // The filter's estimate is "track"; the smoother's, when there is one, "smoothed".
+        Json fix = FusedFixJson(locator, r.filtered ? *r.filtered : r.estimate);
         fix["method"] = "track";
-        tracked[r.report->report_id] = std::move(fix);
+        Json line = Json::array({std::move(fix)});
+        if (locate.smoothing) {
+          Json smoothed = FusedFixJson(locator, r.estimate);
+          smoothed["method"] = "smoothed";
+          line.push_back(std::move(smoothed));
+        }
+        tracked[r.report->report_id] = std::move(line);
       }
     }
     std::vector<std::string> lines(placed.size());
@@ -145,7 +157,9 @@ CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
         Json json = RadioResultJson(*placed[i], observation, fixes, setup.frame());
         json["fold"] = fold;
         const auto track = tracked.find(placed[i]->report_id);
-        if (track != tracked.end()) json["estimates"].push_back(track->second);
+        if (track != tracked.end()) {
+          for (const Json& fix : track->second) json["estimates"].push_back(fix);
+        }
         lines[i] = json.dump();
         if (thread == 0) progress.Advance(static_cast<size_t>(options.threads));
       }
