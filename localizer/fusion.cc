@@ -562,14 +562,16 @@ CloudSample FusionFilter::Sample(size_t count) const {
   return sample;
 }
 
-FusionEstimate FusionFilter::Smooth(const FusionEstimate& filtered, const RadioEvidence* radio,
-                                    const VisionEvidence* vision, const CloudSample& later,
-                                    double dt, Random& random) const {
+std::optional<FusionEstimate> FusionFilter::Smooth(const FusionEstimate& filtered,
+                                                   const RadioEvidence* radio,
+                                                   const VisionEvidence* vision,
+                                                   const CloudSample& later, double dt,
+                                                   Random& random) const {
   CheckOption(!options_.track_occupancy,
               "fusion smoothing does not take track_occupancy (the prior would count twice)");
   if (filtered.status == "failed" || particles_.empty() || later.positions.empty() ||
       !(dt >= 0.0)) {
-    return filtered;
+    return std::nullopt;
   }
   if (vision && vision->candidates.empty()) vision = nullptr;
   // The backward prediction: kernels over position and velocity (in forward
@@ -594,14 +596,25 @@ FusionEstimate FusionFilter::Smooth(const FusionEstimate& filtered, const RadioE
   for (int a = 0; a < 2; ++a) {
     kernel(a, a) += q * dt * dt * dt * dt / 4.0 + 1.0;
     kernel(a + 2, a + 2) += q * dt * dt + 0.01;
-    kernel(a, a + 2) += q * dt * dt * dt / 2.0;
-    kernel(a + 2, a) += q * dt * dt * dt / 2.0;
+    // Backward, x_t = x + u dt + a dt^2 / 2 and the forward velocity is
+    // -(u + a dt): their covariance is -q dt^3 / 2.
+    kernel(a, a + 2) -= q * dt * dt * dt / 2.0;
+    kernel(a + 2, a) -= q * dt * dt * dt / 2.0;
   }
   const Eigen::LLT<Matrix4> llt(kernel);
   const Matrix4 lower = llt.matrixL();
   const double log_normaliser =
       -2.0 * kLog2Pi - lower.diagonal().array().log().sum() - std::log(static_cast<double>(m));
-  const EnuBox domain = EvidenceDomain(radio, vision, options_.domain_margin_m);
+  EnuBox domain = EvidenceDomain(radio, vision, options_.domain_margin_m);
+  if (!(radio && radio->log_likelihood) && !vision) {
+    domain = EnuBox{particles_.front().position, particles_.front().position};
+    for (const FusionParticle& p : particles_) {
+      domain.min = domain.min.cwiseMin(p.position);
+      domain.max = domain.max.cwiseMax(p.position);
+    }
+    domain.min.array() -= options_.domain_margin_m;
+    domain.max.array() += options_.domain_margin_m;
+  }
   // The flat share: uniform in position over the domain, the fresh
   // particles' Gaussian in velocity.
   const double speed_variance =
@@ -621,6 +634,7 @@ FusionEstimate FusionFilter::Smooth(const FusionEstimate& filtered, const RadioE
     const double kde = log_kernels + LogSumExp(terms);
     log_weights[i] = options_.relocation_share > 0.0 ? LogSumExp({kde, log_flat + log_speed}) : kde;
   }
+  if (!std::isfinite(LogSumExp(log_weights))) return std::nullopt;
   const std::vector<double> weights = NormalizedWeights(log_weights);
   std::vector<FusionParticle> smoothed;
   for (const size_t i : SystematicResample(weights, particles_.size(), random)) {
@@ -631,6 +645,9 @@ FusionEstimate FusionFilter::Smooth(const FusionEstimate& filtered, const RadioE
   estimate.vision_place = -1;
   estimate.vision_right_probability = 0.0;
   Summarise(smoothed, radio, vision, options_, &estimate);
+  if (estimate.status == "predicted") {
+    estimate.reason = "no evidence at this report: the track's reports before and after it";
+  }
   estimate.weighted_mean.setZero();
   estimate.cloud.clear();
   for (const FusionParticle& p : smoothed) {

@@ -238,20 +238,28 @@ class FusionFilter {
   // Briers, Doucet and Maskell 2010): p(x_t | all reports) is proportional
   // to this filter's p(x_t | reports up to t) times p(later reports | x_t),
   // the second being the prediction to t of a filter run backward in time
-  // from the last report (its flat prior makes the two proportional). The
-  // backward filter's cloud at the next report, `dt` s later, is `later`
-  // (its velocities point backward in time); its prediction is a Gaussian
-  // kernel density about each particle moved back by its velocity, the
-  // kernels' covariance the acceleration's over dt plus Scott's bandwidth
-  // of the moved cloud, with relocation_share of it flat over the evidence
-  // domain (the backward filter may be lost). This filter's cloud weighed by
-  // it, resampled and summarised as Update does; `filtered` is the
-  // estimate Update returned, `radio` and `vision` its evidence. The filter
-  // itself is left as it was. Not with track_occupancy (ConfigError): the
-  // prior would count in both directions.
-  FusionEstimate Smooth(const FusionEstimate& filtered, const RadioEvidence* radio,
-                        const VisionEvidence* vision, const CloudSample& later, double dt,
-                        Random& random) const;
+  // from the last report, divided by that filter's prior at t: flat in
+  // position; its Gaussian prior on velocity (initial_speed_sigma, widened
+  // by the acceleration since its start) is not divided out, so near a
+  // track's end, where the backward filter knows little of the speed, it
+  // pulls the speed towards rest a little (dividing it out with the kernels'
+  // widened spread would instead favour the fastest particles). The backward
+  // filter's cloud at the next report, `dt` s later, is `later` (its
+  // velocities point backward in time); its prediction is a Gaussian kernel
+  // density over position and velocity about each particle moved back, the
+  // kernels' covariance the acceleration's over dt plus Scott's bandwidth of
+  // the moved cloud, with relocation_share of it flat over the evidence
+  // domain (over the cloud's box grown by domain_margin_m at a report
+  // without evidence; the backward filter may be lost). This filter's cloud
+  // weighed by it, resampled and summarised as Update does; `filtered` is
+  // the estimate Update returned, `radio` and `vision` its evidence; the
+  // other figures (particles, iterations, powers) stay the filter's. Nothing
+  // (nullopt) when `filtered` failed, `later` is empty, or no particle has
+  // weight. The filter itself is left as it was. Not with track_occupancy
+  // (ConfigError): the prior would count in both directions.
+  std::optional<FusionEstimate> Smooth(const FusionEstimate& filtered, const RadioEvidence* radio,
+                                       const VisionEvidence* vision, const CloudSample& later,
+                                       double dt, Random& random) const;
 
  private:
   void DrawFresh(const EvidenceModel& model, size_t count);

@@ -220,12 +220,18 @@ std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Re
       LocateResult& result = results[indices[k]];
       if (!smoothing) prepare(result);
       result.estimate = update(filter, result, time(k));
-      const double dt = k + 1 < indices.size() ? time(k + 1) - time(k) : 0.0;
-      if (smoothing && k + 1 < indices.size() && dt <= options.max_gap_s) {
+      if (smoothing) {
         result.filtered = result.estimate;
-        result.estimate = filter.Smooth(*result.filtered, result.radio ? &*result.radio : nullptr,
-                                        result.visual ? &*result.visual : nullptr, later[k + 1], dt,
-                                        smoother_random);
+        const double dt = k + 1 < indices.size() ? time(k + 1) - time(k) : 0.0;
+        if (k + 1 < indices.size() && dt <= options.max_gap_s) {
+          std::optional<FusionEstimate> smoothed = filter.Smooth(
+              *result.filtered, result.radio ? &*result.radio : nullptr,
+              result.visual ? &*result.visual : nullptr, later[k + 1], dt, smoother_random);
+          if (smoothed) {
+            result.estimate = std::move(*smoothed);
+            result.smoothed = true;
+          }
+        }
       }
       finish(result);
     }
@@ -329,7 +335,7 @@ Json LocateResultJson(const Locator& locator, const LocateResult& result) {
       {"restarted", e.restarted},
       {"log_evidence", e.log_evidence},
       {"weighted_mean_enu", {e.weighted_mean.x(), e.weighted_mean.y()}}};
-  if (locator.options().tracking) out["filter"]["smoothed"] = result.filtered.has_value();
+  if (locator.options().tracking) out["filter"]["smoothed"] = result.smoothed;
   out["estimates"] = std::move(estimates);
   return out;
 }

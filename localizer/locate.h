@@ -88,9 +88,11 @@ struct LocateResult {
   std::optional<VisionResult> vision;    // with a shot
   std::optional<VisionEvidence> visual;  // its candidates
   FusionEstimate estimate;
-  // With smoothing: the forward filter's estimate (`estimate` is the
-  // smoother's).
+  // With smoothing, every tracked result: the forward filter's estimate;
+  // `estimate` is the smoother's where `smoothed` (not at a track's last
+  // report, nor the last before a gap: there it is the filter's).
   std::optional<FusionEstimate> filtered;
+  bool smoothed = false;
 };
 
 // Locates every report (with the shot whose report_id it is) and every shot

@@ -356,8 +356,10 @@ TEST(FusionTest, SmoothingComesCloseToTheKalmanSmoother) {
   int scored = 0, covered = 0;
   for (int k = 0; k + 1 < kReports; ++k) {
     const FusionEstimate e = filter.Update(2.0 * k, &radio[size_t(k)], nullptr);
-    const FusionEstimate s =
+    const std::optional<FusionEstimate> smooth =
         filter.Smooth(e, &radio[size_t(k)], nullptr, later[size_t(k) + 1], 2.0, smoother_random);
+    ASSERT_TRUE(smooth.has_value()) << k;
+    const FusionEstimate& s = *smooth;
     ASSERT_EQ(s.status, "ok") << k;
     EXPECT_EQ(s.restarted, k == 0);
     EXPECT_EQ(s.particles, e.particles);
@@ -375,30 +377,30 @@ TEST(FusionTest, SmoothingComesCloseToTheKalmanSmoother) {
   std::cout << "[ measured ] filtered RMS " << filtered_rms << " m, smoothed " << smoothed_rms
             << " m, RTS " << rts_rms << " m; coverage " << coverage << "\n";
   // These seeds: 20.0 m against the RTS's 14.5 and the filter's 28.7 (filter
-  // and backward seeds 1-10 in pairs: 17.4-20.9 m, 1.20-1.44 times the RTS,
-  // 0.61-0.74 times the filter, coverage 0.93-0.97). The two particle
+  // and backward seeds 1-10 in pairs: 17.0-20.4 m, 1.17-1.40 times the RTS,
+  // 0.59-0.72 times the filter, coverage 0.92-0.95). The two particle
   // filters' own distance from the Kalman filter and the kernel density's
-  // bandwidth cost the rest.
+  // bandwidth cost the rest (one Gaussian for the backward cloud instead of
+  // the kernels gave 18.3 m here, but a median of 85.2 m against 79.6 m on
+  // Jiading, whose clouds are not Gaussian; both measured before the
+  // kernels' position-velocity covariance had its sign mended, which moved
+  // this track's figure from 20.01 to 20.04 m).
   EXPECT_LT(smoothed_rms, 1.5 * rts_rms);
   EXPECT_LT(smoothed_rms, 0.8 * filtered_rms);
   EXPECT_GE(coverage, 0.9);
   EXPECT_LE(coverage, 0.99);
-  // The filter itself is as it was: smoothing leaves its cloud alone.
-  FusionFilter plain(options);
-  FusionFilter again(options);
+  // Nothing to smooth with: no later cloud, or a failed estimate.
+  FusionFilter alone(options);
   Random other(5);
-  for (int k = 0; k < 5; ++k) {
-    const FusionEstimate a = plain.Update(2.0 * k, &radio[size_t(k)], nullptr);
-    const FusionEstimate b = again.Update(2.0 * k, &radio[size_t(k)], nullptr);
-    EXPECT_EQ(a.position_in_enu, b.position_in_enu);
-    again.Smooth(b, &radio[size_t(k)], nullptr, later[size_t(k) + 1], 2.0, other);
-  }
-  EXPECT_EQ(plain.particles().size(), again.particles().size());
-  EXPECT_EQ(plain.particles().back().position, again.particles().back().position);
+  const FusionEstimate first = alone.Update(0.0, &radio[0], nullptr);
+  EXPECT_FALSE(alone.Smooth(first, &radio[0], nullptr, CloudSample(), 2.0, other));
+  FusionEstimate failed = first;
+  failed.status = "failed";
+  EXPECT_FALSE(alone.Smooth(failed, &radio[0], nullptr, later[1], 2.0, other));
   options.track_occupancy = true;
   FusionFilter occupied(options);
   const FusionEstimate o = occupied.Update(0.0, &radio[0], nullptr);
-  EXPECT_THROW(occupied.Smooth(o, &radio[0], nullptr, later[1], 2.0, other), ConfigError);
+  EXPECT_THROW((void)occupied.Smooth(o, &radio[0], nullptr, later[1], 2.0, other), ConfigError);
 }
 
 TEST(FusionTest, AnOccupancyPriorCountsOncePerPosition) {

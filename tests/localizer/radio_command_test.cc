@@ -487,37 +487,54 @@ TEST(RadioCommandTest, LocateFusesReportsAloneAndTracked) {
   }
 }
 
-// `localizer locate --track --smooth`: every report but a track's last
-// smoothed (its later reports weighed in), the forward filter's estimate
-// kept as "filtered"; same seed, same bytes.
+// `localizer locate --track --smooth`: every report smoothed (its later
+// reports weighed in) but a track's last and the last before a gap longer
+// than --max-gap, and the forward filter's estimate kept as "filtered",
+// exactly the estimate of `--track` alone; same seed, same bytes.
 TEST(RadioCommandTest, LocateSmoothsATrack) {
   testing::TempDir dir;
   testing::WriteTextFile(dir.File("cells.csv"), kCells);
   const EnuFrame frame(Geodetic{31.2905, 121.2100, 0.0});
+  // A phone walking north at 1 m/s, a report every 2 s, silent for 180 s
+  // after the tenth (the default gap is 60 s).
   std::string reports = "report_id,track_id,time_s,cell_id,rss_dbm\n";
-  for (int k = 0; k < 10; ++k) {
-    reports += NoiselessRows("k" + std::to_string(k) + ",walk," + std::to_string(2 * k),
-                             Eigen::Vector3d(0.0, 2.0 * k, 0.0));
+  const auto time_of = [](int k) { return k < 10 ? 2 * k : 200 + 2 * k; };
+  for (int k = 0; k < 13; ++k) {
+    reports += NoiselessRows("k" + std::to_string(k) + ",walk," + std::to_string(time_of(k)),
+                             Eigen::Vector3d(0.0, time_of(k), 0.0));
   }
   testing::WriteTextFile(dir.File("reports.csv"), reports);
-  const std::string arguments = "locate -q --track --smooth --cells " + dir.File("cells.csv") +
-                                " --reports " + dir.File("reports.csv");
-  const auto run = RunProjectCommand("localizer", arguments);
+  const std::string inputs = "locate -q --track --cells " + dir.File("cells.csv") + " --reports " +
+                             dir.File("reports.csv");
+  const auto run = RunProjectCommand("localizer", inputs + " --smooth");
   ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto plain = RunProjectCommand("localizer", inputs);
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
   const std::vector<nlohmann::json> results = ReadJsonLines(run.out);
-  ASSERT_EQ(results.size(), 10u);
-  for (int k = 0; k < 10; ++k) {
+  const std::vector<nlohmann::json> filtered = ReadJsonLines(plain.out);
+  ASSERT_EQ(results.size(), 13u);
+  ASSERT_EQ(filtered.size(), 13u);
+  int moved = 0;
+  for (int k = 0; k < 13; ++k) {
     const nlohmann::json& r = results[static_cast<size_t>(k)];
+    const nlohmann::json& f = filtered[static_cast<size_t>(k)];
     EXPECT_EQ(r["status"], "ok") << r.dump();
-    const bool smoothed = k < 9;
-    EXPECT_EQ(r["filter"]["smoothed"], smoothed) << k;
+    EXPECT_EQ(r["filter"]["smoothed"], k != 9 && k != 12) << k;
+    EXPECT_EQ(f["filter"]["smoothed"], false) << k;
     EXPECT_EQ(r["estimates"][0]["method"], "fused");
-    EXPECT_EQ(r["estimates"][1]["method"], smoothed ? "filtered" : "ml") << k;
+    ASSERT_EQ(r["estimates"][1]["method"], "filtered") << k;
+    EXPECT_EQ(r["estimates"][1]["location"], f["location"]) << k;
+    EXPECT_EQ(r["estimates"][1]["accuracy"], f["accuracy"]) << k;
+    if (k == 9 || k == 12) {
+      EXPECT_EQ(r["location"], f["location"]) << k;
+    }
+    moved += r["location"] != f["location"] ? 1 : 0;
     const Geodetic at{r["location"]["lat"], r["location"]["lng"], 0.0};
-    const double error = (frame.ToEnu(at) - Eigen::Vector3d(0.0, 2.0 * k, 0.0)).norm();
+    const double error = (frame.ToEnu(at) - Eigen::Vector3d(0.0, time_of(k), 0.0)).norm();
     EXPECT_LT(error, r["accuracy"].get<double>()) << k;
   }
-  EXPECT_EQ(RunProjectCommand("localizer", arguments).out, run.out);
+  EXPECT_EQ(moved, 11);
+  EXPECT_EQ(RunProjectCommand("localizer", inputs + " --smooth").out, run.out);
 }
 
 // crb: four masts at phone height 500 m north, south, east and west of the

@@ -87,8 +87,8 @@ TEST(RadioCrossvalRealdataTest, JiadingFingerprintBeatsEveryOtherEstimator) {
 // report beside the single-report fingerprint on the same reports. It
 // shortens the tail (a track does not jump where one report's likelihood
 // would); the two-filter smoother, using the track's later reports too,
-// comes nearer than both (fold 0: medians 48.8 m smoothed, 57.4 m filtered,
-// 59.9 m single-report; 95th percentiles 288, 367 and 471 m). The issue's
+// comes nearer than both (fold 0: medians 49.0 m smoothed, 57.4 m filtered,
+// 59.9 m single-report; 95th percentiles 289, 367 and 471 m). The issue's
 // 50 m median and the coverage are reported by the full run of `crossval
 // --track --smooth` in the closing note, not asserted here.
 TEST(RadioCrossvalRealdataTest, JiadingTrackingShortensTheTail) {

@@ -295,7 +295,7 @@ void BM_FusionSmooth(benchmark::State& state, int kernels) {
       items += static_cast<int64_t>(filter.particles().size() * evidence.observation.links.size());
     } else {
       benchmark::DoNotOptimize(
-          filter.Smooth(last, &evidence, nullptr, later, 2.0, random).position_in_enu);
+          filter.Smooth(last, &evidence, nullptr, later, 2.0, random).value().position_in_enu);
       items += static_cast<int64_t>(filter.particles().size() * later.positions.size());
     }
   }

@@ -128,7 +128,8 @@ CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
       report.track_seconds_per_report =
           track_timer.ElapsedSeconds() / static_cast<double>(std::max<size_t>(results.size(), 1));
       for (const LocateResult& r : results) {
-        // The filter's estimate is "track"; the smoother's, when there is one, "smoothed".
+        // The filter's estimate is "track"; with smoothing the smoother's
+        // "smoothed" (the filter's at a track's last report).
         Json fix = FusedFixJson(locator, r.filtered ? *r.filtered : r.estimate);
         fix["method"] = "track";
         Json line = Json::array({std::move(fix)});

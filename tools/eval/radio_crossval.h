@@ -55,7 +55,8 @@ struct FoldReport {
   double neighbour_radius_m = 0.0;
   // Mean time per test report, by method (in `methods` order).
   std::vector<double> seconds_per_report;
-  double track_seconds_per_report = 0.0;  // over every report of the test tracks
+  // Over every report of the test tracks (with smoothing: both filters and the smoother).
+  double track_seconds_per_report = 0.0;
 };
 
 struct CrossValidationResult {
