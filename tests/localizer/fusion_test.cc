@@ -227,11 +227,32 @@ class KalmanTrack {
   Eigen::Matrix4d p_;
 };
 
-TEST(FusionTest, TrackingComesCloseToTheKalmanFilter) {
-  // A phone driving east at 10 m/s and turning, a report every 2 s, radio
-  // noise 30 m per axis: linear and Gaussian, where the Kalman filter of the
-  // same motion model is optimal.
+// The tracking tests' phone: driving east at 10 m/s and turning (1 m/s^2
+// per axis), a report every 2 s with radio noise of kRadioSigma per axis
+// (linear and Gaussian, where the Kalman filter and smoother of the same
+// motion model are optimal); the test random stream's truth and reports.
+struct DrivenTrack {
+  std::vector<Eigen::Vector2d> truth, measured;
+};
+DrivenTrack DriveTrack(int reports) {
   Random random = testing::TestRandom();
+  DrivenTrack track;
+  Eigen::Vector2d at = Eigen::Vector2d::Zero(), velocity(10.0, 0.0);
+  for (int k = 0; k < reports; ++k) {
+    if (k > 0) {
+      const Eigen::Vector2d a(random.Normal(0.0, 1.0), random.Normal(0.0, 1.0));
+      at += velocity * 2.0 + 0.5 * a * 4.0;
+      velocity += a * 2.0;
+    }
+    track.truth.push_back(at);
+    track.measured.emplace_back(
+        at + Eigen::Vector2d(random.Normal(0.0, kRadioSigma), random.Normal(0.0, kRadioSigma)));
+  }
+  return track;
+}
+
+TEST(FusionTest, TrackingComesCloseToTheKalmanFilter) {
+  const DrivenTrack track = DriveTrack(150);
   FusionOptions options;
   options.seed = 3;
   options.track_radio_power = 1.0;  // independent noise: each report's full evidence
@@ -239,16 +260,10 @@ TEST(FusionTest, TrackingComesCloseToTheKalmanFilter) {
   KalmanTrack kalman(options.acceleration_sigma_mps2, kRadioSigma);
   double single_sq = 0.0, tracked_sq = 0.0, kalman_sq = 0.0;
   int scored = 0, covered = 0;
-  Eigen::Vector2d truth = Eigen::Vector2d::Zero(), velocity(10.0, 0.0);
   for (int k = 0; k < 150; ++k) {
     const double t = 2.0 * k;
-    if (k > 0) {
-      const Eigen::Vector2d a(random.Normal(0.0, 1.0), random.Normal(0.0, 1.0));
-      truth += velocity * 2.0 + 0.5 * a * 4.0;
-      velocity += a * 2.0;
-    }
-    const Eigen::Vector2d measured =
-        truth + Eigen::Vector2d(random.Normal(0.0, kRadioSigma), random.Normal(0.0, kRadioSigma));
+    const Eigen::Vector2d& truth = track.truth[size_t(k)];
+    const Eigen::Vector2d& measured = track.measured[size_t(k)];
     const RadioEvidence radio = Radio(measured);
     const FusionEstimate e = filter.Update(t, &radio, nullptr);
     const Eigen::Vector2d optimum = kalman.Update(2.0, measured);
@@ -317,23 +332,13 @@ std::vector<Eigen::Vector2d> RtsSmooth(double acceleration_sigma, double measure
 }
 
 TEST(FusionTest, SmoothingComesCloseToTheKalmanSmoother) {
-  // The track of TrackingComesCloseToTheKalmanFilter (its seed, so its
-  // truth and measurements): a backward filter over the reversed times, its
-  // clouds thinned, then the forward filter and its smoother.
-  Random random = testing::TestRandom();
+  // The track of TrackingComesCloseToTheKalmanFilter: a backward filter
+  // over the reversed times, its clouds thinned, then the forward filter
+  // (that test's seed) and its smoother.
   constexpr int kReports = 150;
-  std::vector<Eigen::Vector2d> truth, measured;
-  Eigen::Vector2d at = Eigen::Vector2d::Zero(), velocity(10.0, 0.0);
-  for (int k = 0; k < kReports; ++k) {
-    if (k > 0) {
-      const Eigen::Vector2d a(random.Normal(0.0, 1.0), random.Normal(0.0, 1.0));
-      at += velocity * 2.0 + 0.5 * a * 4.0;
-      velocity += a * 2.0;
-    }
-    truth.push_back(at);
-    measured.emplace_back(
-        at + Eigen::Vector2d(random.Normal(0.0, kRadioSigma), random.Normal(0.0, kRadioSigma)));
-  }
+  const DrivenTrack track = DriveTrack(kReports);
+  const std::vector<Eigen::Vector2d>& truth = track.truth;
+  const std::vector<Eigen::Vector2d>& measured = track.measured;
   FusionOptions options;
   options.seed = 3;
   options.track_radio_power = 1.0;
