@@ -1,13 +1,15 @@
 // Determinism (issue 12): the same inputs and seed give byte-identical maps
 // and results, single-threaded, through the commands as a user runs them: a
 // map built twice from a short simulated street, and that street's shots and
-// reports located twice, one shot at a time and tracked. Ceres' solvers are
+// reports located twice, one shot at a time, tracked and smoothed. Ceres' solvers are
 // multi-threaded only on request (BundleAdjustmentOptions::num_threads,
 // default 1), and then not deterministic; nothing else in the product uses
 // threads.
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "shared/util/file.h"
 #include "tests/helpers/run_command.h"
@@ -76,6 +78,31 @@ TEST_F(DeterminismTest, SameInputsAndSeedGiveTheSameMapAndResults) {
   ASSERT_FALSE(tracked.empty());
   EXPECT_EQ(Run("localizer", "locate -q --track" + inputs, folder_->File("track-two.jsonl")),
             tracked);
+  // Smoothed (the track's 12 reports, one with a shot): its own bytes again,
+  // the forward filter's estimates those of --track alone, and the shots off
+  // the track as --track gives them.
+  const std::string smoothed =
+      Run("localizer", "locate -q --track --smooth" + inputs, folder_->File("smooth-one.jsonl"));
+  EXPECT_EQ(
+      Run("localizer", "locate -q --track --smooth" + inputs, folder_->File("smooth-two.jsonl")),
+      smoothed);
+  const std::vector<nlohmann::json> plain = testing::ParseJsonLines(tracked);
+  const std::vector<nlohmann::json> both = testing::ParseJsonLines(smoothed);
+  ASSERT_EQ(both.size(), plain.size());
+  int tracked_reports = 0, tracked_shots = 0;
+  for (size_t i = 0; i < both.size(); ++i) {
+    if (!both[i].contains("track_id")) {  // the shots off the track: as --track gives them
+      EXPECT_EQ(both[i], plain[i]) << i;
+      continue;
+    }
+    ASSERT_EQ(both[i]["estimates"][1]["method"], "filtered") << i;
+    EXPECT_EQ(both[i]["estimates"][1]["location"], plain[i]["location"]) << i;
+    EXPECT_EQ(both[i]["estimates"][1]["accuracy"], plain[i]["accuracy"]) << i;
+    ++tracked_reports;
+    tracked_shots += both[i].contains("vision") ? 1 : 0;
+  }
+  EXPECT_EQ(tracked_reports, 12);
+  EXPECT_EQ(tracked_shots, 1);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@ add_library(bimodal::test_helpers ALIAS bimodal_test_helpers)
 target_include_directories(bimodal_test_helpers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(bimodal_test_helpers
   PUBLIC bimodal::util bimodal::geometry bimodal::camera bimodal::synthetic GTest::gtest GTest::gmock Eigen3::Eigen
+    nlohmann_json::nlohmann_json
   PRIVATE bimodal_warnings)
 target_compile_definitions(bimodal_test_helpers PRIVATE
   BIMODAL_DEFAULT_DATA_DIR="${BIMODAL_DATA_DIR}"

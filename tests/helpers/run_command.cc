@@ -35,4 +35,12 @@ CommandResult RunProjectCommand(const std::string& command, const std::string& a
   return result;
 }
 
+std::vector<nlohmann::json> ParseJsonLines(const std::string& text) {
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) lines.push_back(nlohmann::json::parse(line));
+  return lines;
+}
+
 }  // namespace bimodal::testing

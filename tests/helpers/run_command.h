@@ -3,6 +3,9 @@
 #pragma once
 
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace bimodal::testing {
 
@@ -15,5 +18,8 @@ struct CommandResult {
 // Runs `<BinaryPath(command)> <arguments>` through the shell (arguments are
 // passed as written: quote them if needed) and captures both streams.
 CommandResult RunProjectCommand(const std::string& command, const std::string& arguments);
+
+// Each line of `text` parsed as JSON (a command's JSON Lines output).
+std::vector<nlohmann::json> ParseJsonLines(const std::string& text);
 
 }  // namespace bimodal::testing

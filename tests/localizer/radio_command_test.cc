@@ -35,14 +35,6 @@ constexpr const char* kCells =
     "c,31.2860,121.2050,30\n"
     "d,31.2840,121.2180,30\n";
 
-std::vector<nlohmann::json> ReadJsonLines(const std::string& text) {
-  std::vector<nlohmann::json> lines;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) lines.push_back(nlohmann::json::parse(line));
-  return lines;
-}
-
 // Rows "<prefix>,<cell>,<rss>" of the powers the default model (P0 15 dBm,
 // n 3.5, masts 30 m above a 1.5 m phone) gives at `phone` (ENU metres about
 // the square's centre, 31.2905 N 121.2100 E), without shadowing.
@@ -80,7 +72,7 @@ TEST(RadioCommandTest, PlacesEveryReportAndSaysWhyWhenItCannot) {
       "localizer", "radio -q --cells " + dir.File("cells.csv") + " --reports " +
                        dir.File("reports.csv") + " --methods ml,wnls,circles,strongest,centroid");
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  const std::vector<nlohmann::json> results = ReadJsonLines(run.out);
+  const std::vector<nlohmann::json> results = testing::ParseJsonLines(run.out);
   ASSERT_EQ(results.size(), 4u);
   EXPECT_EQ(results[0]["report_id"], "r1");
   EXPECT_EQ(results[0]["track_id"], "t");
@@ -141,7 +133,7 @@ TEST(RadioCommandTest, ReportIdsThatAreNotUtf8AreWrittenWithReplacements) {
   const auto run = RunProjectCommand("localizer", "radio -q --cells " + dir.File("cells.csv") +
                                                       " --reports " + dir.File("reports.csv"));
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  const std::vector<nlohmann::json> lines = ReadJsonLines(run.out);
+  const std::vector<nlohmann::json> lines = testing::ParseJsonLines(run.out);
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_EQ(lines[0]["report_id"], "r1");
   EXPECT_EQ(lines[1]["report_id"], "r\xef\xbf\xbd");  // U+FFFD
@@ -359,7 +351,7 @@ TEST(RadioCommandTest, FingerprintFromDriveTestsPlacesReportsAndRefusesABrokenFi
       "localizer", "radio -q" + inputs + " --fingerprint " + dir.File("drive.fp") +
                        " --methods fingerprint,knn,centroid -o " + dir.File("results.jsonl"));
   ASSERT_EQ(placed.exit_code, 0) << placed.err;
-  const auto lines = ReadJsonLines(ReadFileToString(dir.File("results.jsonl")));
+  const auto lines = testing::ParseJsonLines(ReadFileToString(dir.File("results.jsonl")));
   ASSERT_EQ(lines.size(), 120u);
   EXPECT_EQ(lines[0]["estimates"][0]["method"], "fingerprint");
   EXPECT_EQ(lines[0]["estimates"][1]["method"], "knn");
@@ -413,7 +405,7 @@ TEST(RadioCommandTest, LocateFusesReportsAloneAndTracked) {
   for (const std::string mode : {"", " --track"}) {
     const auto run = RunProjectCommand("localizer", "locate" + inputs + mode);
     ASSERT_EQ(run.exit_code, 0) << run.err;
-    const std::vector<nlohmann::json> results = ReadJsonLines(run.out);
+    const std::vector<nlohmann::json> results = testing::ParseJsonLines(run.out);
     ASSERT_EQ(results.size(), 11u) << mode;
     for (int k = 0; k < 10; ++k) {
       const nlohmann::json& r = results[static_cast<size_t>(k)];
@@ -510,8 +502,8 @@ TEST(RadioCommandTest, LocateSmoothsATrack) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto plain = RunProjectCommand("localizer", inputs);
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
-  const std::vector<nlohmann::json> results = ReadJsonLines(run.out);
-  const std::vector<nlohmann::json> filtered = ReadJsonLines(plain.out);
+  const std::vector<nlohmann::json> results = testing::ParseJsonLines(run.out);
+  const std::vector<nlohmann::json> filtered = testing::ParseJsonLines(plain.out);
   ASSERT_EQ(results.size(), 13u);
   ASSERT_EQ(filtered.size(), 13u);
   int moved = 0;
