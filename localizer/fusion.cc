@@ -622,17 +622,18 @@ std::optional<FusionEstimate> FusionFilter::Smooth(const FusionEstimate& filtere
   const double log_flat = std::log(options_.relocation_share) - std::log(domain.Area()) - kLog2Pi -
                           std::log(speed_variance);
   const double log_kernels = std::log1p(-options_.relocation_share) + log_normaliser;
+  // Whitened once (L^-1 is linear), so each kernel term is a squared distance.
+  for (Vector4& c : centres) c = lower.triangularView<Eigen::Lower>().solve(c);
   std::vector<double> log_weights(particles_.size());
   std::vector<double> terms(m);
   for (size_t i = 0; i < particles_.size(); ++i) {
     Vector4 x;
     x << particles_[i].position, particles_[i].velocity;
+    const Vector4 z = lower.triangularView<Eigen::Lower>().solve(x);
+    for (size_t j = 0; j < m; ++j) terms[j] = -0.5 * (z - centres[j]).squaredNorm();
     const double log_speed = -0.5 * particles_[i].velocity.squaredNorm() / speed_variance;
-    for (size_t j = 0; j < m; ++j) {
-      terms[j] = -0.5 * lower.triangularView<Eigen::Lower>().solve(x - centres[j]).squaredNorm();
-    }
-    const double kde = log_kernels + LogSumExp(terms);
-    log_weights[i] = options_.relocation_share > 0.0 ? LogSumExp({kde, log_flat + log_speed}) : kde;
+    // With no flat share log_flat is -inf and drops out of the sum.
+    log_weights[i] = LogSumExp({log_kernels + LogSumExp(terms), log_flat + log_speed});
   }
   if (!std::isfinite(LogSumExp(log_weights))) return std::nullopt;
   const std::vector<double> weights = NormalizedWeights(log_weights);

@@ -99,10 +99,11 @@ struct LocateResult {
 // without a report, in input order (reports first). Tracking: the reports of
 // each track_id with a time_s in time order through one filter, the others
 // alone; with smoothing, a second filter runs through each track backward
-// first and keeps its thinned clouds for the smoother. `load_shot` reads a shot's image (throws on
-// a bad one); `on_result` gets each result as it is made (for progress), in processing order; the
-// return value is in input order. Only the first result keeps its particle
-// cloud (FusionEstimate::cloud), for the picture.
+// first and keeps its thinned clouds for the smoother. `load_shot` reads a
+// shot's image (throws on a bad one); `on_result` gets each result as it is
+// made (for progress; with smoothing, in the forward pass only), in
+// processing order; the return value is in input order. Only the first
+// result keeps its particle cloud (FusionEstimate::cloud), for the picture.
 std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Report>& reports,
                                     const std::vector<ShotRecord>& shots,
                                     const std::function<Shot(const ShotRecord&)>& load_shot,
