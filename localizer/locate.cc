@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <utility>
 
 #include "localizer/fingerprint_estimators.h"
@@ -126,10 +127,33 @@ VisionEvidence Locator::VisionOf(const VisionResult& result) const {
   return evidence;
 }
 
+namespace {
+
+bool Tracked(const Locator& locator, const Report& report) {
+  return locator.options().tracking && report.track_id && report.time_s;
+}
+
+}  // namespace
+
+size_t LocateSteps(const Locator& locator, const std::vector<Report>& reports,
+                   const std::vector<ShotRecord>& shots) {
+  std::set<std::string> report_ids;
+  size_t steps = 0;
+  for (const Report& report : reports) {
+    report_ids.insert(report.report_id);
+    steps += locator.options().smoothing && Tracked(locator, report) ? 2 : 1;
+  }
+  if (!locator.vision()) return steps;
+  for (const ShotRecord& shot : shots) {
+    steps += shot.report_id && report_ids.count(*shot.report_id) ? 0 : 1;
+  }
+  return steps;
+}
+
 std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Report>& reports,
                                     const std::vector<ShotRecord>& shots,
                                     const std::function<Shot(const ShotRecord&)>& load_shot,
-                                    const std::function<void()>& on_result) {
+                                    const std::function<void()>& on_step) {
   std::vector<LocateResult> results;
   std::map<std::string, const ShotRecord*> shot_of_report;
   for (const ShotRecord& shot : shots) {
@@ -156,7 +180,7 @@ std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Re
   std::vector<size_t> alone;
   for (size_t i = 0; i < results.size(); ++i) {
     const Report* report = results[i].report;
-    if (locator.options().tracking && report && report->track_id && report->time_s) {
+    if (report && Tracked(locator, *report)) {
       tracks[*report->track_id].push_back(i);
     } else {
       alone.push_back(i);
@@ -186,7 +210,7 @@ std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Re
         result.filtered->cloud_weights = {};
       }
     }
-    if (on_result) on_result();
+    if (on_step) on_step();
   };
   FusionOptions options = locator.options().fusion;
   const bool smoothing = locator.options().smoothing;
@@ -211,6 +235,7 @@ std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Re
         if (e.status != "failed") {
           later[k] = backward.Sample(static_cast<size_t>(options.smoother_kernels));
         }
+        if (on_step) on_step();
       }
     }
     options.seed = track_seed;

@@ -100,14 +100,19 @@ struct LocateResult {
 // each track_id with a time_s in time order through one filter, the others
 // alone; with smoothing, a second filter runs through each track backward
 // first and keeps its thinned clouds for the smoother. `load_shot` reads a
-// shot's image (throws on a bad one); `on_result` gets each result as it is
-// made (for progress; with smoothing, in the forward pass only), in
-// processing order; the return value is in input order. Only the first
-// result keeps its particle cloud (FusionEstimate::cloud), for the picture.
+// shot's image (throws on a bad one); `on_step` is called after each filter
+// update (for progress): once per result, and with smoothing once more per
+// tracked report, in the backward pass; LocateSteps(...) times in all. The
+// return value is in input order. Only the first result keeps its particle
+// cloud (FusionEstimate::cloud), for the picture.
 std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Report>& reports,
                                     const std::vector<ShotRecord>& shots,
                                     const std::function<Shot(const ShotRecord&)>& load_shot,
-                                    const std::function<void()>& on_result = {});
+                                    const std::function<void()>& on_step = {});
+
+// How many times LocateAll calls on_step for these inputs.
+size_t LocateSteps(const Locator& locator, const std::vector<Report>& reports,
+                   const std::vector<ShotRecord>& shots);
 
 // The fused estimate as an "estimates" entry: method "fused", status,
 // location (when geographic), accuracy.

@@ -3,7 +3,6 @@
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <set>
 #include <sstream>
 
 #include "localizer/command_options.h"
@@ -193,14 +192,10 @@ int RunLocate(LocateCommand& c) {
     vision = std::make_unique<VisionLocalizer>(*inputs.map, c.vision, c.inputs.map_path);
   const Locator locator(setup.get(), fingerprint, vision.get(), c.options);
 
-  // Every report, and every shot without a report of its id (LocateAll).
-  std::set<std::string> report_ids;
-  for (const Report& report : inputs.reports) report_ids.insert(report.report_id);
-  size_t total = inputs.reports.size();
-  for (const ShotRecord& shot : inputs.shots) {
-    total += shot.report_id && report_ids.count(*shot.report_id) ? 0 : 1;
-  }
-  Progress progress(c.options.tracking ? "reports tracked" : "reports and shots located", total);
+  Progress progress(c.options.smoothing  ? "filter steps (backward, then forward)"
+                    : c.options.tracking ? "reports tracked"
+                                         : "reports and shots located",
+                    LocateSteps(locator, inputs.reports, inputs.shots));
   const std::vector<LocateResult> results = LocateAll(
       locator, inputs.reports, inputs.shots,
       [&](const ShotRecord& record) {

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 #include <Eigen/LU>
 
+#include "localizer/locate.h"
+#include "localizer/radio_localize.h"
 #include "shared/util/error.h"
 #include "tests/helpers/random.h"
 
@@ -451,6 +453,52 @@ TEST(FusionTest, TrackingRecoversAfterAJump) {
     if ((e.position_in_enu - Eigen::Vector2d(2000.0, 0.0)).norm() < 50.0) break;
   }
   EXPECT_LE(k, 12) << "reports to recover";
+}
+
+TEST(FusionTest, LocateStepsCountsBothPassesWhenSmoothing) {
+  // Three cells about the origin; a track of four reports and one report
+  // alone. Progress (LocateAll's on_step) must reach LocateSteps exactly:
+  // with smoothing the backward filter steps through the track first.
+  const EnuFrame frame(Geodetic{43.47, -80.54, 0.0});
+  std::vector<CellRecord> cells;
+  for (int i = 0; i < 3; ++i) {
+    const double angle = 2.0 * M_PI * i / 3.0;
+    CellRecord record;
+    record.cell_id = "c" + std::to_string(i);
+    record.position =
+        frame.ToGeodetic(Eigen::Vector3d(800.0 * std::cos(angle), 800.0 * std::sin(angle), 0.0));
+    cells.push_back(record);
+  }
+  const RadioSetup setup(cells, RadioModelSpec(), "cells.csv", frame.origin());
+  std::vector<Report> reports;
+  for (int k = 0; k < 5; ++k) {
+    Report report;
+    report.report_id = "r" + std::to_string(k);
+    if (k < 4) {
+      report.track_id = "t";
+      report.time_s = 2.0 * k;
+    }
+    for (int i = 0; i < 3; ++i) {
+      CellMeasurement cell;
+      cell.cell_id = "c" + std::to_string(i);
+      cell.rss_dbm = -70.0 - 5.0 * i;
+      report.cells.push_back(cell);
+    }
+    reports.push_back(report);
+  }
+  for (const bool smoothing : {false, true}) {
+    LocateOptions options;
+    options.tracking = true;
+    options.smoothing = smoothing;
+    options.fusion.particles = 200;
+    const Locator locator(&setup, nullptr, nullptr, options);
+    size_t steps = 0;
+    const std::vector<LocateResult> results =
+        LocateAll(locator, reports, {}, {}, [&steps]() { ++steps; });
+    ASSERT_EQ(results.size(), 5u);
+    EXPECT_EQ(steps, LocateSteps(locator, reports, {})) << "smoothing " << smoothing;
+    EXPECT_EQ(steps, smoothing ? 9u : 5u);
+  }
 }
 
 TEST(FusionTest, BadOptionsAreRefused) {

@@ -119,8 +119,10 @@ CrossValidationResult CrossValidateRadio(const std::vector<CellRecord>& cells,
       locate.tracking = true;
       locate.radio = options.fingerprint.estimator;
       const Locator locator(&setup, model, nullptr, locate);
-      Progress track_progress("fold " + std::to_string(fold) + " reports tracked",
-                              track_reports.size());
+      Progress track_progress(
+          "fold " + std::to_string(fold) +
+              (locate.smoothing ? " filter steps (backward, then forward)" : " reports tracked"),
+          LocateSteps(locator, track_reports, {}));
       const Timer track_timer;
       const std::vector<LocateResult> results = LocateAll(
           locator, track_reports, {}, {}, [&track_progress]() { track_progress.Advance(); });
