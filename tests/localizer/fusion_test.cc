@@ -1,7 +1,7 @@
 // The fusion filter (fusion.h) on evidence of known shape: a Gaussian radio
 // likelihood (sigma 30 m unless a test says otherwise) and visual candidates
 // (sigma 0.3 m), single shot and tracked, so that the right answers are
-// known in closed form.
+// known in closed form; and LocateAll's progress steps (locate.h).
 #include "localizer/fusion.h"
 
 #include <cmath>
@@ -457,8 +457,9 @@ TEST(FusionTest, TrackingRecoversAfterAJump) {
 
 TEST(FusionTest, LocateStepsCountsBothPassesWhenSmoothing) {
   // Three cells about the origin; a track of four reports and one report
-  // alone. Progress (LocateAll's on_step) must reach LocateSteps exactly:
-  // with smoothing the backward filter steps through the track first.
+  // alone, and two shots (one of a report, one alone) that a locator without
+  // a map leaves out. Progress (LocateAll's on_step) must reach LocateSteps
+  // exactly: with smoothing the backward filter steps through the track first.
   const EnuFrame frame(Geodetic{43.47, -80.54, 0.0});
   std::vector<CellRecord> cells;
   for (int i = 0; i < 3; ++i) {
@@ -486,6 +487,10 @@ TEST(FusionTest, LocateStepsCountsBothPassesWhenSmoothing) {
     }
     reports.push_back(report);
   }
+  std::vector<ShotRecord> shots(2);
+  shots[0].image = "of-r0.jpg";
+  shots[0].report_id = "r0";
+  shots[1].image = "alone.jpg";
   for (const bool smoothing : {false, true}) {
     LocateOptions options;
     options.tracking = true;
@@ -494,9 +499,9 @@ TEST(FusionTest, LocateStepsCountsBothPassesWhenSmoothing) {
     const Locator locator(&setup, nullptr, nullptr, options);
     size_t steps = 0;
     const std::vector<LocateResult> results =
-        LocateAll(locator, reports, {}, {}, [&steps]() { ++steps; });
+        LocateAll(locator, reports, shots, {}, [&steps]() { ++steps; });
     ASSERT_EQ(results.size(), 5u);
-    EXPECT_EQ(steps, LocateSteps(locator, reports, {})) << "smoothing " << smoothing;
+    EXPECT_EQ(steps, LocateSteps(locator, reports, shots)) << "smoothing " << smoothing;
     EXPECT_EQ(steps, smoothing ? 9u : 5u);
   }
 }
