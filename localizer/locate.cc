@@ -133,19 +133,44 @@ bool Tracked(const Locator& locator, const Report& report) {
   return locator.options().tracking && report.track_id && report.time_s;
 }
 
+// The results LocateAll makes, before any is located: every report (with
+// the shot of its report_id), then every shot without a report, when there
+// is a map to place shots in.
+std::vector<LocateResult> PlanResults(const Locator& locator, const std::vector<Report>& reports,
+                                      const std::vector<ShotRecord>& shots) {
+  std::vector<LocateResult> results;
+  std::map<std::string, const ShotRecord*> shot_of_report;
+  for (const ShotRecord& shot : shots) {
+    if (shot.report_id) shot_of_report.emplace(*shot.report_id, &shot);
+  }
+  std::set<std::string> report_ids;
+  for (const Report& report : reports) {
+    LocateResult result;
+    result.report = &report;
+    const auto shot = shot_of_report.find(report.report_id);
+    if (shot != shot_of_report.end() && locator.vision()) result.shot = shot->second;
+    report_ids.insert(report.report_id);
+    results.push_back(std::move(result));
+  }
+  if (!locator.vision()) return results;
+  for (const ShotRecord& shot : shots) {
+    if (shot.report_id && report_ids.count(*shot.report_id)) continue;
+    LocateResult result;
+    result.shot = &shot;
+    results.push_back(std::move(result));
+  }
+  return results;
+}
+
 }  // namespace
 
 size_t LocateSteps(const Locator& locator, const std::vector<Report>& reports,
                    const std::vector<ShotRecord>& shots) {
-  std::set<std::string> report_ids;
   size_t steps = 0;
-  for (const Report& report : reports) {
-    report_ids.insert(report.report_id);
-    steps += locator.options().smoothing && Tracked(locator, report) ? 2 : 1;
-  }
-  if (!locator.vision()) return steps;
-  for (const ShotRecord& shot : shots) {
-    steps += shot.report_id && report_ids.count(*shot.report_id) ? 0 : 1;
+  for (const LocateResult& result : PlanResults(locator, reports, shots)) {
+    const bool backward =
+        locator.options().smoothing && result.report && Tracked(locator, *result.report);
+    steps += backward ? 2 : 1;
   }
   return steps;
 }
@@ -154,27 +179,7 @@ std::vector<LocateResult> LocateAll(const Locator& locator, const std::vector<Re
                                     const std::vector<ShotRecord>& shots,
                                     const std::function<Shot(const ShotRecord&)>& load_shot,
                                     const std::function<void()>& on_step) {
-  std::vector<LocateResult> results;
-  std::map<std::string, const ShotRecord*> shot_of_report;
-  for (const ShotRecord& shot : shots) {
-    if (shot.report_id) shot_of_report.emplace(*shot.report_id, &shot);
-  }
-  std::map<std::string, bool> report_ids;
-  for (const Report& report : reports) {
-    LocateResult result;
-    result.report = &report;
-    const auto shot = shot_of_report.find(report.report_id);
-    if (shot != shot_of_report.end() && locator.vision()) result.shot = shot->second;
-    report_ids[report.report_id] = true;
-    results.push_back(std::move(result));
-  }
-  for (const ShotRecord& shot : shots) {
-    if (shot.report_id && report_ids.count(*shot.report_id)) continue;
-    if (!locator.vision()) continue;
-    LocateResult result;
-    result.shot = &shot;
-    results.push_back(std::move(result));
-  }
+  std::vector<LocateResult> results = PlanResults(locator, reports, shots);
   // Tracks: indices by track id, in time order.
   std::map<std::string, std::vector<size_t>> tracks;
   std::vector<size_t> alone;
