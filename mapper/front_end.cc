@@ -1,6 +1,7 @@
 #include "mapper/front_end.h"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <set>
@@ -8,12 +9,14 @@
 #include <string>
 #include <utility>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "mapper/frame_geotags.h"
 #include "mapper/frames.h"
 #include "shared/camera/exif.h"
 #include "shared/camera/intrinsics_io.h"
+#include "shared/geodesy/geodesy.h"
 #include "shared/util/error.h"
 #include "shared/util/log.h"
 #include "shared/util/progress.h"
@@ -145,6 +148,34 @@ std::optional<Geotag> ExifGeotag(const std::string& path) {
   return Geotag{{*exif.gps_lat_deg, *exif.gps_lon_deg, exif.gps_alt_m.value_or(0.0)}, 0.0, false};
 }
 
+// Whether key frames a and b may be a loop candidate: always, unless both
+// have geotags farther apart (horizontally) than `radius_m` plus three
+// times their combined accuracy (an unknown accuracy counts as 0).
+std::function<bool(int, int)> LoopReach(const FrontEndResult& result, double radius_m) {
+  struct Place {
+    Eigen::Vector2d east_north;
+    double accuracy_m;
+  };
+  std::vector<std::optional<Place>> places;
+  std::optional<EnuFrame> enu;
+  for (const KeyFrameChoice& key : result.key_frames) {
+    const std::optional<Geotag>& tag = result.geotags[static_cast<size_t>(key.frame)];
+    if (radius_m <= 0 || !tag) {
+      places.emplace_back();
+      continue;
+    }
+    if (!enu) enu.emplace(tag->position);
+    places.push_back(Place{enu->ToEnu(tag->position).head<2>(), tag->accuracy_m});
+  }
+  return [places = std::move(places), radius_m](int a, int b) {
+    const auto& pa = places[static_cast<size_t>(a)];
+    const auto& pb = places[static_cast<size_t>(b)];
+    if (!pa || !pb) return true;
+    const double reach = radius_m + 3.0 * std::hypot(pa->accuracy_m, pb->accuracy_m);
+    return (pa->east_north - pb->east_north).norm() <= reach;
+  };
+}
+
 }  // namespace
 
 void FrontEndOptions::Check() const {
@@ -156,6 +187,8 @@ void FrontEndOptions::Check() const {
   CheckOption(sequential_neighbours >= 1, "sequential_neighbours must be >= 1");
   CheckOption(max_image_pixels > 0, "max_image_pixels (--max-image-pixels) must be positive");
   CheckOption(loop_candidates >= 0, "loop_candidates must be >= 0");
+  CheckOption(std::isfinite(loop_radius_m) && loop_radius_m >= 0,
+              "loop_radius_m (--loop-radius) must be >= 0 (0: no geotag gate)");
 }
 
 FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
@@ -245,7 +278,8 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
   }
 
   // Pairs of key frames: sequential neighbours, then each key frame's
-  // nearest others by signature (loop candidates), each pair once.
+  // nearest others by signature (loop candidates) among those the geotags
+  // leave within reach, each pair once.
   const Timer match_timer;
   const int keys = static_cast<int>(result.key_frames.size());
   const auto frame_of = [&](int k) { return result.key_frames[static_cast<size_t>(k)].frame; };
@@ -258,6 +292,8 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
                                          frames.At(frame_of(b)).signature,
                                          options.features.grid_rows, options.features.grid_cols);
   };
+  const std::function<bool(int, int)> within_reach = LoopReach(result, options.loop_radius_m);
+  result.loop_radius_m = options.loop_radius_m;
   std::set<std::pair<int, int>> done;
   const auto add_pair = [&](int a, int b, const std::string& kind) {
     const auto key = std::make_pair(std::min(a, b), std::max(a, b));
@@ -283,6 +319,10 @@ FrontEndResult RunFrontEnd(const FrontEndOptions& options) {
     std::vector<std::pair<int, int>> ranked;  // (distance, key)
     for (int b = 0; b < keys; ++b) {
       if (std::abs(b - a) <= options.sequential_neighbours) continue;
+      if (!within_reach(a, b)) {
+        if (b > a) ++result.loop_pairs_beyond_radius;
+        continue;
+      }
       ranked.emplace_back(signature_distance(a, b), b);
     }
     std::sort(ranked.begin(), ranked.end());
@@ -364,6 +404,8 @@ std::string FrontEndToJson(const FrontEndResult& result) {
   }
   out["pairs"] = pairs;
   out["linked_pairs"] = linked;
+  out["loop_radius_m"] = result.loop_radius_m;
+  out["loop_pairs_beyond_radius"] = result.loop_pairs_beyond_radius;
   // Timings are logged, not written: the same input gives the same bytes.
   return out.dump(2) + "\n";
 }

@@ -55,6 +55,15 @@ struct FrontEndOptions {
   KeyFrameOptions key_frames;
   int sequential_neighbours = 2;  // key frame k is matched with k + 1 .. k + this
   int loop_candidates = 3;        // and with this many others nearest by signature
+  // Loop candidates of two geotagged key frames must lie within this many
+  // metres of each other (horizontally), plus three times their geotags'
+  // combined 1-sigma accuracy; 0 turns the gate off. Repeated facades look
+  // alike across a city, and a loop closed between two of them folds the map
+  // (the whole city preset's facades are cut from 16 photographs: without the
+  // gate, mapper match linked 49 loop pairs 200-421 m apart). 100 m is
+  // COLMAP's spatial matcher's default reach; a key frame without a geotag
+  // is not gated.
+  double loop_radius_m = 100.0;
   void Check() const;
 };
 
@@ -81,7 +90,9 @@ struct FrontEndResult {
   std::vector<KeyFrameChoice> key_frames;
   std::vector<int> key_of_frame;  // per frame: the key frame (index) it follows
   std::vector<KeyFramePair> pairs;
-  int max_frames_held = 0;  // most frames' features held at once (streaming)
+  double loop_radius_m = 0;              // of the options
+  int64_t loop_pairs_beyond_radius = 0;  // non-sequential key-frame pairs the gate kept out
+  int max_frames_held = 0;               // most frames' features held at once (streaming)
   // Per key frame, for the back end (not in the JSON).
   std::vector<Features> key_features;
   std::vector<std::vector<uint8_t>> key_signatures;

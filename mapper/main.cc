@@ -69,6 +69,11 @@ void AddFrontEndOptions(CLI::App& command, FrontEndOptions& options) {
       .add_option("--loop-candidates", options.loop_candidates,
                   "Per key frame, the others nearest by signature that are also matched")
       ->capture_default_str();
+  command
+      .add_option("--loop-radius", options.loop_radius_m,
+                  "Loop candidates of two geotagged key frames lie within this many metres, "
+                  "plus 3 times their geotags' combined accuracy (0: no gate)")
+      ->capture_default_str();
   command.add_option("--seed", options.verify.seed, "RANSAC seed")->capture_default_str();
 }
 

@@ -3,12 +3,15 @@
 #include "mapper/front_end.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "shared/geodesy/geodesy.h"
 #include "shared/util/error.h"
 #include "tests/helpers/run_command.h"
 #include "tests/helpers/temp_dir.h"
@@ -131,6 +134,64 @@ TEST_F(FrontEndTest, FramesStreamThroughTheKeyFrameRule) {
   EXPECT_EQ(all.max_frames_held, 20);
 }
 
+// Horizontal metres between the geotags of key frames a and b; nullopt
+// unless both have one.
+std::optional<double> GeotagDistance(const FrontEndResult& result, int a, int b) {
+  const auto& tag_a = result.geotags[static_cast<size_t>(result.key_frames[a].frame)];
+  const auto& tag_b = result.geotags[static_cast<size_t>(result.key_frames[b].frame)];
+  if (!tag_a || !tag_b) return std::nullopt;
+  return EnuFrame(tag_a->position).ToEnu(tag_b->position).head<2>().norm();
+}
+
+// Every frame a key frame (20 over the street's 95 m), so that each has loop
+// candidates to choose. Ungated, some lie farther apart than 10 m plus three
+// times the geotags' combined accuracy; gated at 10 m, none does, and the
+// pairs kept out are counted. Without geotags nothing is gated.
+TEST_F(FrontEndTest, GeotagsGateLoopCandidates) {
+  FrontEndOptions options;
+  options.input = Path("frames");
+  options.intrinsics_path = Path("camera.yml");
+  options.geotags_path = Path("geotags.csv");
+  options.key_frames.every_frame = true;
+  const auto farthest_loop = [](const FrontEndResult& result, double* reach) {
+    double farthest = 0;
+    for (const KeyFramePair& pair : result.pairs) {
+      if (pair.kind != "loop") continue;
+      const auto distance = GeotagDistance(result, pair.key1, pair.key2);
+      EXPECT_TRUE(distance.has_value());
+      const auto& a = result.geotags[static_cast<size_t>(result.key_frames[pair.key1].frame)];
+      const auto& b = result.geotags[static_cast<size_t>(result.key_frames[pair.key2].frame)];
+      *reach = std::max(*reach, 3.0 * std::hypot(a->accuracy_m, b->accuracy_m));
+      farthest = std::max(farthest, distance.value_or(0));
+    }
+    return farthest;
+  };
+  options.loop_radius_m = 0;
+  const FrontEndResult ungated = RunFrontEnd(options);
+  ASSERT_EQ(ungated.key_frames.size(), 20u);
+  EXPECT_EQ(ungated.loop_pairs_beyond_radius, 0);
+  double margin = 0;
+  const double ungated_farthest = farthest_loop(ungated, &margin);
+  ASSERT_GT(margin, 0);  // the simulated geotags state their accuracy
+  EXPECT_GT(ungated_farthest, 10.0 + margin);
+
+  options.loop_radius_m = 10.0;
+  const FrontEndResult gated = RunFrontEnd(options);
+  double gated_margin = 0;
+  EXPECT_LE(farthest_loop(gated, &gated_margin), 10.0 + margin);
+  EXPECT_GT(std::count_if(gated.pairs.begin(), gated.pairs.end(),
+                          [](const KeyFramePair& pair) { return pair.kind == "loop"; }),
+            0);
+  EXPECT_GT(gated.loop_pairs_beyond_radius, 0);
+  const nlohmann::json json = nlohmann::json::parse(FrontEndToJson(gated));
+  EXPECT_EQ(json["loop_radius_m"], 10.0);
+  EXPECT_EQ(json["loop_pairs_beyond_radius"], gated.loop_pairs_beyond_radius);
+
+  options.geotags_path.clear();
+  const FrontEndResult untagged = RunFrontEnd(options);
+  EXPECT_EQ(untagged.loop_pairs_beyond_radius, 0);
+}
+
 TEST_F(FrontEndTest, BadInputIsRefusedAndNothingIsWritten) {
   FrontEndOptions options;
   options.input = temp_->File("missing.mp4");
@@ -186,6 +247,10 @@ TEST_F(FrontEndTest, BadInputIsRefusedAndNothingIsWritten) {
       "mapper", "match " + Path("frames") + " --max-image-pixels 0 -o " + out);
   EXPECT_EQ(zero.exit_code, 5) << zero.err;
   EXPECT_NE(zero.err.find("--max-image-pixels"), std::string::npos) << zero.err;
+  const testing::CommandResult radius = testing::RunProjectCommand(
+      "mapper", "match " + Path("frames") + " --loop-radius -1 -o " + out);
+  EXPECT_EQ(radius.exit_code, 5) << radius.err;
+  EXPECT_NE(radius.err.find("--loop-radius"), std::string::npos) << radius.err;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
