@@ -96,6 +96,105 @@ std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image) {
   return std::hypot(offset->head<2>().norm(), up_scale * offset->z());
 }
 
+namespace {
+
+// The key frames of `run` of `r` (registered; the others not) with the
+// points two or more of them see, without features (geo-registration needs
+// only poses and points): a component of its own.
+Reconstruction CutOut(const Reconstruction& r, const std::set<int>& run) {
+  Reconstruction part;
+  part.camera = r.camera;
+  part.refine_camera = r.refine_camera;
+  part.next_point_id = r.next_point_id;
+  part.images.resize(r.images.size());
+  for (size_t i = 0; i < r.images.size(); ++i) {
+    const ReconstructionImage& image = r.images[i];
+    ReconstructionImage& into = part.images[i];
+    into.frame = image.frame;
+    into.name = image.name;
+    into.point_of_keypoint.assign(image.point_of_keypoint.size(), kNoPoint);
+    if (run.count(static_cast<int>(i)) == 0) continue;
+    into.registered = image.registered;
+    into.cam_from_world = image.cam_from_world;
+  }
+  for (const auto& [id, point] : r.points) {
+    ReconstructionPoint kept;
+    kept.position = point.position;
+    kept.mean_error_px = point.mean_error_px;
+    for (const ImageObservation& observation : point.track) {
+      if (run.count(observation.image) != 0) kept.track.push_back(observation);
+    }
+    if (kept.track.size() < 2) continue;
+    for (const ImageObservation& observation : kept.track) {
+      part.images[static_cast<size_t>(observation.image)]
+          .point_of_keypoint[static_cast<size_t>(observation.keypoint)] = id;
+    }
+    part.points[id] = std::move(kept);
+  }
+  return part;
+}
+
+}  // namespace
+
+std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional<Geotag>>& geotags,
+                                                 const GeoRegisterOptions& options,
+                                                 Reconstruction* r) {
+  // The runs: outliers, and the untagged key frames between two of them.
+  std::vector<std::vector<int>> runs;
+  std::vector<int> current, untagged;
+  const auto close = [&] {
+    if (!current.empty()) runs.push_back(current);
+    current.clear();
+    untagged.clear();
+  };
+  for (size_t i = 0; i < r->images.size(); ++i) {
+    const ReconstructionImage& image = r->images[i];
+    if (!image.registered) continue;
+    const std::optional<double> off = GeotagOutlierDistance(image);
+    if (!off) {
+      if (!current.empty()) untagged.push_back(static_cast<int>(i));
+      continue;
+    }
+    if (*off <= options.max_error_m) {
+      close();
+      continue;
+    }
+    current.insert(current.end(), untagged.begin(), untagged.end());
+    untagged.clear();
+    current.push_back(static_cast<int>(i));
+  }
+  close();
+
+  std::vector<RejoinedRun> rejoined;
+  GeoRegisterOptions same_origin = options;
+  for (const std::vector<int>& run : runs) {
+    const std::set<int> members(run.begin(), run.end());
+    int tagged = 0;
+    for (const int i : run) tagged += r->images[static_cast<size_t>(i)].prior_center ? 1 : 0;
+    if (tagged < 2 * options.min_geotags) continue;
+    Reconstruction part = CutOut(*r, members);
+    std::vector<std::optional<Geotag>> part_geotags(r->images.size());
+    for (const int i : run) part_geotags[static_cast<size_t>(i)] = geotags[static_cast<size_t>(i)];
+    const GeoRegisterResult placed = GeoRegister(&part, part_geotags, same_origin);
+    const std::string what = "key frames " + r->images[static_cast<size_t>(run.front())].name +
+                             " to " + r->images[static_cast<size_t>(run.back())].name + " (" +
+                             std::to_string(run.size()) + ")";
+    if (!placed.success) {
+      LogWarning() << what
+                   << " left their geotags and their own do not place them: " << placed.reason;
+      continue;
+    }
+    for (const int i : run) r->DeregisterImage(i);
+    MergeComponent(part, r);
+    rejoined.push_back({run.front(), run.back(), static_cast<int>(run.size()), placed.inliers,
+                        placed.rms_error_m});
+    LogInfo() << what << " left their geotags; cut out, they join the map again by their own ("
+              << placed.inliers << " of " << placed.geotags << " inliers, " << placed.rms_error_m
+              << " m rms)";
+  }
+  return rejoined;
+}
+
 void DropGeotagOutliers(double max_error_m, Reconstruction* r,
                         std::vector<ImageOutcome>* outcomes) {
   for (size_t i = 0; i < r->images.size(); ++i) {
@@ -312,8 +411,9 @@ class FrameRegistrar {
 };
 
 // Geo-registration of the largest component, the other components its
-// geotags place beside it, and the adjustment with geotag priors. Sets
-// `origin` on success.
+// geotags place beside it, the runs of key frames the map carried away from
+// their geotags joined again by them, what is still off dropped, and the
+// adjustment with geotag priors. Sets `origin` on success.
 void PlaceInEnu(const BuildOptions& options, const FrontEndResult& front, IncrementalSfmResult* sfm,
                 BuildResult* result, std::optional<Geodetic>* origin) {
   Reconstruction& r = sfm->components.front();
@@ -354,6 +454,7 @@ void PlaceInEnu(const BuildOptions& options, const FrontEndResult& front, Increm
                   << " key frames) joins the map by its geotags (" << placed.rms_error_m
                   << " m rms)";
       }
+      result->rejoined_runs = RejoinGeotagOutlierRuns(geotags_of(r), same_origin, &r);
       DropGeotagOutliers(options.geo.max_error_m, &r, &result->key_frame_outcomes);
       BundleAdjustmentOptions adjustment = options.sfm.bundle_adjustment;
       adjustment.use_priors = true;
@@ -494,6 +595,15 @@ std::string BuildReportJson(const BuildResult& result) {
   }
   out["components"] = components;
   out["merged_components"] = result.merged_components;
+  json rejoined = json::array();
+  for (const RejoinedRun& run : result.rejoined_runs) {
+    rejoined.push_back({{"first_key_frame", run.first_image},
+                        {"last_key_frame", run.last_image},
+                        {"key_frames", run.key_frames},
+                        {"inliers", run.inliers},
+                        {"rms_error_m", run.rms_error_m}});
+  }
+  out["rejoined_runs"] = rejoined;
   out["registered_key_frames"] = result.map.key_frames.size();
   out["landmarks"] = result.map.landmarks.size();
   double error_sum = 0.0;

@@ -50,11 +50,21 @@ struct FramePose {
   std::string reason;  // how it was posed, or why not
 };
 
+// A run of key frames cut from the map where it left their geotags and
+// joined again by them (RejoinGeotagOutlierRuns).
+struct RejoinedRun {
+  int first_image = 0, last_image = 0;  // key frames (image indices), inclusive
+  int key_frames = 0;                   // registered in the run
+  int inliers = 0;                      // of its geotags, in the similarity's RANSAC
+  double rms_error_m = 0.0;             // over them
+};
+
 struct BuildResult {
   Map map;
   FrontEndResult front_end;  // key-frame features moved into the map
   std::vector<SfmComponentReport> components;
-  std::vector<int> merged_components;  // besides the largest, placed in the map by geotags
+  std::vector<int> merged_components;      // besides the largest, placed in the map by geotags
+  std::vector<RejoinedRun> rejoined_runs;  // cut where they left their geotags, joined again
   std::vector<ImageOutcome> key_frame_outcomes;  // per key frame
   std::optional<GeoRegisterResult> geo;          // when there were geotags
   std::optional<BundleAdjustmentSummary> geo_adjustment;
@@ -78,6 +88,22 @@ std::string BuildReportJson(const BuildResult& result);
 // height is the noisier: vertical_factor 1.5). nullopt for an image
 // unregistered or without a prior.
 std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image);
+
+// A map that folds at a weak link, or drifts along a street, carries whole
+// runs of key frames away from their geotags. Each run of consecutive
+// outliers (registered key frames farther than the options' max_error_m,
+// GeotagOutlierDistance, from their geotags; no inlier between two of them,
+// and key frames without a geotag between two outliers go with them) that
+// has at least twice min_geotags geotags (a similarity has 7 degrees of
+// freedom: it fits any three poses to three geotags) is cut from the map with the points two or
+// more of its key frames see, geo-registered by its own geotags, and joins
+// the map again where they place it, as a component of its own would. `r` is
+// in ENU already and `geotags` is per image. A run whose own geotags do not
+// register it is left as it was, for DropGeotagOutliers. Returns the runs
+// joined again, in image order.
+std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional<Geotag>>& geotags,
+                                                 const GeoRegisterOptions& options,
+                                                 Reconstruction* r);
 
 // Key frames farther than `max_error_m` (GeotagOutlierDistance) from their
 // geotags leave the map, with the reason in `outcomes`: either the pose is

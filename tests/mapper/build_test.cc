@@ -9,12 +9,16 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "shared/geodesy/geodesy.h"
+#include "shared/geometry/rigid3.h"
 #include "shared/geometry/sim3.h"
 #include "shared/map/colmap_io.h"
 #include "shared/map/map_file.h"
@@ -288,6 +292,105 @@ TEST(GeotagOutlierTest, HeightCountsInProportionToTheVerticalSigma) {
       << outcomes[1].reason;
   EXPECT_NE(outcomes[1].reason.find("inlier distance 10 m"), std::string::npos)
       << outcomes[1].reason;
+}
+
+// A map that carries a run of key frames away from their geotags. Twenty
+// upright cameras along an L (ten east, then ten north, 5 m apart), each
+// geotagged where it stands (3 m accuracy), are registered in ENU; then the
+// run 6-13, round the corner, is turned 20 degrees about its centroid and
+// moved 30 m (23-37 m off its geotags, as a fold at a weak link would leave
+// it), and key frames 16-18 are moved 20 m east. The turned run has 8
+// geotags, at least twice min_geotags (3): it is cut out with the point that
+// two of its key frames see, registered by its own geotags, and joins again
+// where they are. A point it shares with key frame 14, outside the run,
+// goes, seen by one image. Key frames 16-18 have 3 geotags, too few to place
+// a similarity by: they stay where they were, for DropGeotagOutliers.
+TEST(GeotagOutlierTest, ARunCarriedAwayFromItsGeotagsJoinsAgainByThem) {
+  const Geodetic origin{43.4723, -80.5449, 330.0};
+  const EnuFrame enu(origin);
+  std::vector<Eigen::Vector3d> centres;
+  for (int i = 0; i < 10; ++i) centres.emplace_back(5.0 * i, 0.0, 0.0);
+  for (int i = 0; i < 10; ++i) centres.emplace_back(45.0, 5.0 * (i + 1), 0.0);
+  Reconstruction r;
+  std::vector<std::optional<Geotag>> geotags;
+  for (size_t i = 0; i < centres.size(); ++i) {
+    // Upright, looking along the way: x east or north, y down, z ahead.
+    Eigen::Matrix3d cam_from_world;
+    if (i < 10) {
+      cam_from_world << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+    } else {
+      cam_from_world << 0, 1, 0, 0, 0, -1, -1, 0, 0;
+    }
+    ReconstructionImage image;
+    image.name = "key" + std::to_string(i);
+    image.frame = static_cast<int>(i);
+    image.registered = true;
+    image.cam_from_world =
+        Rigid3d(Eigen::Quaterniond(cam_from_world), -cam_from_world * centres[i]);
+    image.point_of_keypoint.assign(2, kNoPoint);
+    image.prior_center = centres[i];
+    image.prior_sigma_horizontal_m = 3.0;
+    image.prior_sigma_vertical_m = 4.5;
+    r.images.push_back(image);
+    geotags.push_back(Geotag{enu.ToGeodetic(centres[i]), 3.0, false});
+  }
+  const Eigen::Vector3d seen(30.0, 20.0, 3.0);
+  const int64_t inside = r.AddPoint(seen, {{8, 0}, {9, 0}});
+  const int64_t shared = r.AddPoint(Eigen::Vector3d(40.0, 30.0, 3.0), {{12, 1}, {14, 1}});
+
+  // Turn and move a run by `world_from_world` (a point x goes to
+  // world_from_world * x).
+  const auto move = [&r](int first, int last, const Eigen::Isometry3d& world_from_world) {
+    for (int i = first; i <= last; ++i) {
+      Rigid3d& pose = r.images[static_cast<size_t>(i)].cam_from_world;
+      const Eigen::Isometry3d inverse = world_from_world.inverse();
+      pose = pose * Rigid3d(Eigen::Quaterniond(inverse.rotation()), inverse.translation());
+    }
+  };
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (int i = 6; i <= 13; ++i) centroid += centres[static_cast<size_t>(i)] / 8.0;
+  const Eigen::Isometry3d fold =
+      Eigen::Translation3d(centroid + Eigen::Vector3d(21.0, -21.0, 0.0)) *
+      Eigen::AngleAxisd(20.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
+      Eigen::Translation3d(-centroid);
+  move(6, 13, fold);
+  r.points.at(inside).position = fold * seen;
+  move(16, 18, Eigen::Isometry3d(Eigen::Translation3d(20.0, 0.0, 0.0)));
+  for (int i = 6; i <= 13; ++i) {
+    const double off = *GeotagOutlierDistance(r.images[static_cast<size_t>(i)]);
+    EXPECT_GT(off, 20.0) << i;
+    EXPECT_LT(off, 40.0) << i;
+  }
+
+  GeoRegisterOptions options;
+  options.origin = origin;
+  const std::vector<RejoinedRun> runs = RejoinGeotagOutlierRuns(geotags, options, &r);
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].first_image, 6);
+  EXPECT_EQ(runs[0].last_image, 13);
+  EXPECT_EQ(runs[0].key_frames, 8);
+  EXPECT_EQ(runs[0].inliers, 8);
+  EXPECT_LT(runs[0].rms_error_m, 1e-6);
+  for (size_t i = 0; i < r.images.size(); ++i) {
+    ASSERT_TRUE(r.images[i].registered) << i;
+    const double off = *GeotagOutlierDistance(r.images[i]);
+    if (i >= 16 && i <= 18) {
+      EXPECT_NEAR(off, 20.0, 1e-9) << i;
+    } else {
+      EXPECT_LT(off, 1e-6) << i;
+    }
+  }
+  // The run's point is back where it was, once; the one it shared is gone.
+  ASSERT_EQ(r.points.size(), 1u);
+  const ReconstructionPoint& point = r.points.begin()->second;
+  EXPECT_LT((point.position - seen).norm(), 1e-6);
+  ASSERT_EQ(point.track.size(), 2u);
+  EXPECT_EQ(point.track[0].image, 8);
+  EXPECT_EQ(point.track[1].image, 9);
+  EXPECT_EQ(r.images[8].point_of_keypoint[0], r.points.begin()->first);
+  EXPECT_EQ(r.images[12].point_of_keypoint[1], kNoPoint);
+  EXPECT_EQ(r.images[14].point_of_keypoint[1], kNoPoint);
+  EXPECT_EQ(r.points.count(shared), 0u);
 }
 
 }  // namespace
