@@ -166,7 +166,6 @@ std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional
   close();
 
   std::vector<RejoinedRun> rejoined;
-  GeoRegisterOptions same_origin = options;
   for (const std::vector<int>& run : runs) {
     const std::set<int> members(run.begin(), run.end());
     int tagged = 0;
@@ -175,7 +174,7 @@ std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional
     Reconstruction part = CutOut(*r, members);
     std::vector<std::optional<Geotag>> part_geotags(r->images.size());
     for (const int i : run) part_geotags[static_cast<size_t>(i)] = geotags[static_cast<size_t>(i)];
-    const GeoRegisterResult placed = GeoRegister(&part, part_geotags, same_origin);
+    const GeoRegisterResult placed = GeoRegister(&part, part_geotags, options);
     const std::string what = "key frames " + r->images[static_cast<size_t>(run.front())].name +
                              " to " + r->images[static_cast<size_t>(run.back())].name + " (" +
                              std::to_string(run.size()) + ")";

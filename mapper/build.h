@@ -93,12 +93,13 @@ std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image);
 // runs of key frames away from their geotags. Each run of consecutive
 // outliers (registered key frames farther than the options' max_error_m,
 // GeotagOutlierDistance, from their geotags; no inlier between two of them,
-// and key frames without a geotag between two outliers go with them) that
-// has at least twice min_geotags geotags (a similarity has 7 degrees of
-// freedom: it fits any three poses to three geotags) is cut from the map with the points two or
-// more of its key frames see, geo-registered by its own geotags, and joins
-// the map again where they place it, as a component of its own would. `r` is
-// in ENU already and `geotags` is per image. A run whose own geotags do not
+// and key frames without a geotag between two outliers go with them) with
+// at least twice min_geotags geotags (a similarity's 7 degrees of freedom
+// fit almost any three poses to three geotags) is cut from the map with the
+// points two or more of its key frames see, geo-registered by its own
+// geotags (`options`, whose origin is the map's), and joins the map again
+// where they place it, as a component of its own would. `r` is in ENU
+// already and `geotags` is per image. A run whose own geotags do not
 // register it is left as it was, for DropGeotagOutliers. Returns the runs
 // joined again, in image order.
 std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional<Geotag>>& geotags,

@@ -165,7 +165,7 @@ std::function<bool(int, int)> LoopReach(const FrontEndResult& result, double rad
       continue;
     }
     if (!enu) enu.emplace(tag->position);
-    places.push_back(Place{enu->ToEnu(tag->position).head<2>(), tag->accuracy_m});
+    places.emplace_back(Place{enu->ToEnu(tag->position).head<2>(), tag->accuracy_m});
   }
   return [places = std::move(places), radius_m](int a, int b) {
     const auto& pa = places[static_cast<size_t>(a)];

@@ -332,7 +332,7 @@ TEST(GeotagOutlierTest, ARunCarriedAwayFromItsGeotagsJoinsAgainByThem) {
     image.prior_sigma_horizontal_m = 3.0;
     image.prior_sigma_vertical_m = 4.5;
     r.images.push_back(image);
-    geotags.push_back(Geotag{enu.ToGeodetic(centres[i]), 3.0, false});
+    geotags.emplace_back(Geotag{enu.ToGeodetic(centres[i]), 3.0, false});
   }
   const Eigen::Vector3d seen(30.0, 20.0, 3.0);
   const int64_t inside = r.AddPoint(seen, {{8, 0}, {9, 0}});
