@@ -139,31 +139,34 @@ Reconstruction CutOut(const Reconstruction& r, const std::set<int>& run) {
 std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional<Geotag>>& geotags,
                                                  const GeoRegisterOptions& options,
                                                  Reconstruction* r) {
-  // The runs: outliers, and the untagged key frames between two of them.
+  // The runs: outliers, and the untagged key frames between two of them or
+  // between one and an end of the sequence (nothing there checks them).
   std::vector<std::vector<int>> runs;
   std::vector<int> current, untagged;
-  const auto close = [&] {
-    if (!current.empty()) runs.push_back(current);
-    current.clear();
-    untagged.clear();
-  };
+  bool inlier_before = false;  // a tagged inlier since the sequence began
   for (size_t i = 0; i < r->images.size(); ++i) {
     const ReconstructionImage& image = r->images[i];
     if (!image.registered) continue;
     const std::optional<double> off = GeotagOutlierDistance(image);
     if (!off) {
-      if (!current.empty()) untagged.push_back(static_cast<int>(i));
+      untagged.push_back(static_cast<int>(i));
       continue;
     }
     if (*off <= options.max_error_m) {
-      close();
+      if (!current.empty()) runs.push_back(current);
+      current.clear();
+      untagged.clear();
+      inlier_before = true;
       continue;
     }
-    current.insert(current.end(), untagged.begin(), untagged.end());
+    if (!current.empty() || !inlier_before) {
+      current.insert(current.end(), untagged.begin(), untagged.end());
+    }
     untagged.clear();
     current.push_back(static_cast<int>(i));
   }
-  close();
+  current.insert(current.end(), untagged.begin(), untagged.end());
+  if (!current.empty() && current.size() > untagged.size()) runs.push_back(current);
 
   std::vector<RejoinedRun> rejoined;
   for (const std::vector<int>& run : runs) {
@@ -185,11 +188,12 @@ std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional
     }
     for (const int i : run) r->DeregisterImage(i);
     MergeComponent(part, r);
-    rejoined.push_back({run.front(), run.back(), static_cast<int>(run.size()), placed.inliers,
-                        placed.rms_error_m});
-    LogInfo() << what << " left their geotags; cut out, they join the map again by their own ("
-              << placed.inliers << " of " << placed.geotags << " inliers, " << placed.rms_error_m
-              << " m rms)";
+    const std::string how =
+        "cut out with " + what + ", which had left their geotags, and joined again by their own (" +
+        std::to_string(placed.inliers) + " of " + std::to_string(placed.geotags) + " inliers, " +
+        FormatShortest(placed.rms_error_m) + " m rms)";
+    rejoined.push_back({run.front(), run.back(), run, placed.inliers, placed.rms_error_m, how});
+    LogInfo() << how;
   }
   return rejoined;
 }
@@ -490,6 +494,7 @@ BuildInfo DescribeBuild(const BuildOptions& options) {
       {"root_sift", features.root_sift ? "true" : "false"},
       {"signature", SignatureKindName(options.front_end.signature.kind)},
       {"word_bits", std::to_string(options.front_end.signature.word_bits)},
+      {"loop_radius_m", FormatShortest(options.front_end.loop_radius_m)},
       {"seed", std::to_string(options.sfm.seed)},
       {"intrinsics", options.front_end.intrinsics_path},
       {"geotags", options.front_end.geotags_path}};
@@ -596,9 +601,9 @@ std::string BuildReportJson(const BuildResult& result) {
   out["merged_components"] = result.merged_components;
   json rejoined = json::array();
   for (const RejoinedRun& run : result.rejoined_runs) {
-    rejoined.push_back({{"first_key_frame", run.first_image},
-                        {"last_key_frame", run.last_image},
-                        {"key_frames", run.key_frames},
+    rejoined.push_back({{"first_key_frame", run.first_key_frame},
+                        {"last_key_frame", run.last_key_frame},
+                        {"key_frames", run.key_frames.size()},
                         {"inliers", run.inliers},
                         {"rms_error_m", run.rms_error_m}});
   }
@@ -653,11 +658,19 @@ std::string BuildReportJson(const BuildResult& result) {
   out["frames_posed"] = posed;
   out["frame_poses"] = frames;
   json outcomes = json::array();
+  std::map<int, const RejoinedRun*> run_of;  // key frame -> its run joined again
+  for (const RejoinedRun& run : result.rejoined_runs) {
+    for (const int k : run.key_frames) run_of[k] = &run;
+  }
   for (size_t k = 0; k < result.key_frame_outcomes.size(); ++k) {
-    outcomes.push_back({{"key_frame", k},
-                        {"name", front.frame_names[static_cast<size_t>(front.key_frames[k].frame)]},
-                        {"component", result.key_frame_outcomes[k].component},
-                        {"reason", result.key_frame_outcomes[k].reason}});
+    json outcome = {{"key_frame", k},
+                    {"name", front.frame_names[static_cast<size_t>(front.key_frames[k].frame)]},
+                    {"component", result.key_frame_outcomes[k].component},
+                    {"reason", result.key_frame_outcomes[k].reason}};
+    if (const auto run = run_of.find(static_cast<int>(k)); run != run_of.end()) {
+      outcome["rejoined"] = run->second->description;
+    }
+    outcomes.push_back(outcome);
   }
   out["key_frame_outcomes"] = outcomes;
   out["seconds"] = {{"front_end", result.seconds_front_end},

@@ -53,10 +53,11 @@ struct FramePose {
 // A run of key frames cut from the map where it left their geotags and
 // joined again by them (RejoinGeotagOutlierRuns).
 struct RejoinedRun {
-  int first_image = 0, last_image = 0;  // key frames (image indices), inclusive
-  int key_frames = 0;                   // registered in the run
-  int inliers = 0;                      // of its geotags, in the similarity's RANSAC
-  double rms_error_m = 0.0;             // over them
+  int first_key_frame = 0, last_key_frame = 0;  // image indices, inclusive
+  std::vector<int> key_frames;                  // registered in the run (image indices)
+  int inliers = 0;                              // of its geotags, in the similarity's RANSAC
+  double rms_error_m = 0.0;                     // over them
+  std::string description;  // for the log and its key frames' outcomes in the report
 };
 
 struct BuildResult {
@@ -93,7 +94,8 @@ std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image);
 // runs of key frames away from their geotags. Each run of consecutive
 // outliers (registered key frames farther than the options' max_error_m,
 // GeotagOutlierDistance, from their geotags; no inlier between two of them,
-// and key frames without a geotag between two outliers go with them) with
+// and key frames without a geotag between two outliers, or between one and
+// the end of the sequence, go with them) with
 // at least twice min_geotags geotags (a similarity's 7 degrees of freedom
 // fit almost any three poses to three geotags) is cut from the map with the
 // points two or more of its key frames see, geo-registered by its own

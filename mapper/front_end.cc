@@ -148,9 +148,13 @@ std::optional<Geotag> ExifGeotag(const std::string& path) {
   return Geotag{{*exif.gps_lat_deg, *exif.gps_lon_deg, exif.gps_alt_m.value_or(0.0)}, 0.0, false};
 }
 
+// A geotag's accuracy when it states none (EXIF GPS): geo-registration's
+// default_accuracy_m.
+constexpr double kUnknownGeotagAccuracyM = 10.0;
+
 // Whether key frames a and b may be a loop candidate: always, unless both
 // have geotags farther apart (horizontally) than `radius_m` plus three
-// times their combined accuracy (an unknown accuracy counts as 0).
+// times their combined accuracy.
 std::function<bool(int, int)> LoopReach(const FrontEndResult& result, double radius_m) {
   struct Place {
     Eigen::Vector2d east_north;
@@ -165,7 +169,8 @@ std::function<bool(int, int)> LoopReach(const FrontEndResult& result, double rad
       continue;
     }
     if (!enu) enu.emplace(tag->position);
-    places.emplace_back(Place{enu->ToEnu(tag->position).head<2>(), tag->accuracy_m});
+    places.emplace_back(Place{enu->ToEnu(tag->position).head<2>(),
+                              tag->accuracy_m > 0 ? tag->accuracy_m : kUnknownGeotagAccuracyM});
   }
   return [places = std::move(places), radius_m](int a, int b) {
     const auto& pa = places[static_cast<size_t>(a)];

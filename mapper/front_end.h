@@ -62,7 +62,7 @@ struct FrontEndOptions {
   // (the whole city preset's facades are cut from 16 photographs: without the
   // gate, mapper match linked 49 loop pairs 200-421 m apart). 100 m is
   // COLMAP's spatial matcher's default reach; a key frame without a geotag
-  // is not gated.
+  // is not gated, and a geotag without an accuracy counts as 10 m.
   double loop_radius_m = 100.0;
   void Check() const;
 };

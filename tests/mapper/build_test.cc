@@ -294,23 +294,27 @@ TEST(GeotagOutlierTest, HeightCountsInProportionToTheVerticalSigma) {
       << outcomes[1].reason;
 }
 
-// A map that carries a run of key frames away from their geotags. Twenty
-// upright cameras along an L (ten east, then ten north, 5 m apart), each
-// geotagged where it stands (3 m accuracy), are registered in ENU; then the
-// run 6-13, round the corner, is turned 20 degrees about its centroid and
-// moved 30 m (23-37 m off its geotags, as a fold at a weak link would leave
-// it), and key frames 16-18 are moved 20 m east. The turned run has 8
+// A map that carries runs of key frames away from their geotags. Upright
+// cameras along an L (ten east, then nineteen north, 5 m apart), each but the
+// last geotagged where it stands (3 m accuracy), are registered in ENU. Then
+// the run 6-13, round the corner, is turned 20 degrees about its centroid and
+// moved 30 m (26-34 m off its geotags, as a fold at a weak link would leave
+// it); key frames 16-18 are moved 20 m east; and the run 21-28 at the end,
+// the untagged last key frame with it, 30 m east. The turned run has 8
 // geotags, at least twice min_geotags (3): it is cut out with the point that
 // two of its key frames see, registered by its own geotags, and joins again
 // where they are. A point it shares with key frame 14, outside the run,
 // goes, seen by one image. Key frames 16-18 have 3 geotags, too few to place
-// a similarity by: they stay where they were, for DropGeotagOutliers.
+// a similarity by: they stay where they were, for DropGeotagOutliers. The
+// run at the end joins again with its untagged key frame, which nothing
+// else would check.
 TEST(GeotagOutlierTest, ARunCarriedAwayFromItsGeotagsJoinsAgainByThem) {
   const Geodetic origin{43.4723, -80.5449, 330.0};
   const EnuFrame enu(origin);
   std::vector<Eigen::Vector3d> centres;
   for (int i = 0; i < 10; ++i) centres.emplace_back(5.0 * i, 0.0, 0.0);
-  for (int i = 0; i < 10; ++i) centres.emplace_back(45.0, 5.0 * (i + 1), 0.0);
+  for (int i = 0; i < 19; ++i) centres.emplace_back(45.0, 5.0 * (i + 1), 0.0);
+  const size_t untagged = centres.size() - 1;
   Reconstruction r;
   std::vector<std::optional<Geotag>> geotags;
   for (size_t i = 0; i < centres.size(); ++i) {
@@ -328,6 +332,11 @@ TEST(GeotagOutlierTest, ARunCarriedAwayFromItsGeotagsJoinsAgainByThem) {
     image.cam_from_world =
         Rigid3d(Eigen::Quaterniond(cam_from_world), -cam_from_world * centres[i]);
     image.point_of_keypoint.assign(2, kNoPoint);
+    if (i == untagged) {
+      r.images.push_back(image);
+      geotags.emplace_back();
+      continue;
+    }
     image.prior_center = centres[i];
     image.prior_sigma_horizontal_m = 3.0;
     image.prior_sigma_vertical_m = 4.5;
@@ -356,30 +365,40 @@ TEST(GeotagOutlierTest, ARunCarriedAwayFromItsGeotagsJoinsAgainByThem) {
   move(6, 13, fold);
   r.points.at(inside).position = fold * seen;
   move(16, 18, Eigen::Isometry3d(Eigen::Translation3d(20.0, 0.0, 0.0)));
+  move(21, 28, Eigen::Isometry3d(Eigen::Translation3d(30.0, 0.0, 0.0)));
   for (int i = 6; i <= 13; ++i) {
-    const double off = *GeotagOutlierDistance(r.images[static_cast<size_t>(i)]);
-    EXPECT_GT(off, 20.0) << i;
-    EXPECT_LT(off, 40.0) << i;
+    const std::optional<double> off = GeotagOutlierDistance(r.images[static_cast<size_t>(i)]);
+    ASSERT_TRUE(off.has_value()) << i;
+    EXPECT_GT(*off, 26.0) << i;
+    EXPECT_LT(*off, 35.0) << i;
   }
 
   GeoRegisterOptions options;
   options.origin = origin;
   const std::vector<RejoinedRun> runs = RejoinGeotagOutlierRuns(geotags, options, &r);
-  ASSERT_EQ(runs.size(), 1u);
-  EXPECT_EQ(runs[0].first_image, 6);
-  EXPECT_EQ(runs[0].last_image, 13);
-  EXPECT_EQ(runs[0].key_frames, 8);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].first_key_frame, 6);
+  EXPECT_EQ(runs[0].last_key_frame, 13);
+  EXPECT_EQ(runs[0].key_frames, (std::vector<int>{6, 7, 8, 9, 10, 11, 12, 13}));
   EXPECT_EQ(runs[0].inliers, 8);
   EXPECT_LT(runs[0].rms_error_m, 1e-6);
+  EXPECT_EQ(runs[1].first_key_frame, 21);
+  EXPECT_EQ(runs[1].last_key_frame, 28);
+  EXPECT_EQ(runs[1].key_frames, (std::vector<int>{21, 22, 23, 24, 25, 26, 27, 28}));
+  EXPECT_EQ(runs[1].inliers, 7);
   for (size_t i = 0; i < r.images.size(); ++i) {
     ASSERT_TRUE(r.images[i].registered) << i;
-    const double off = *GeotagOutlierDistance(r.images[i]);
+    const double off =
+        (CameraCenterInWorld(r.images[i].cam_from_world) - centres[i]).head<2>().norm();
     if (i >= 16 && i <= 18) {
       EXPECT_NEAR(off, 20.0, 1e-9) << i;
     } else {
       EXPECT_LT(off, 1e-6) << i;
     }
   }
+  EXPECT_NE(runs[1].description.find("key21 to key28 (8)"), std::string::npos)
+      << runs[1].description;
+  EXPECT_NE(runs[1].description.find("7 of 7 inliers"), std::string::npos) << runs[1].description;
   // The run's point is back where it was, once; the one it shared is gone.
   ASSERT_EQ(r.points.size(), 1u);
   const ReconstructionPoint& point = r.points.begin()->second;

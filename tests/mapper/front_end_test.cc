@@ -145,44 +145,52 @@ std::optional<double> GeotagDistance(const FrontEndResult& result, int a, int b)
 
 // Every frame a key frame (20 over the street's 95 m), so that each has loop
 // candidates to choose. Ungated, some lie farther apart than 10 m plus three
-// times the geotags' combined accuracy; gated at 10 m, none does, and the
-// pairs kept out are counted. Without geotags nothing is gated.
+// times their geotags' combined accuracy; gated at 10 m, none does, and the
+// pairs kept out are counted as the geotags say. Without geotags nothing is
+// gated.
 TEST_F(FrontEndTest, GeotagsGateLoopCandidates) {
   FrontEndOptions options;
   options.input = Path("frames");
   options.intrinsics_path = Path("camera.yml");
   options.geotags_path = Path("geotags.csv");
   options.key_frames.every_frame = true;
-  const auto farthest_loop = [](const FrontEndResult& result, double* reach) {
-    double farthest = 0;
-    for (const KeyFramePair& pair : result.pairs) {
-      if (pair.kind != "loop") continue;
-      const auto distance = GeotagDistance(result, pair.key1, pair.key2);
-      EXPECT_TRUE(distance.has_value());
-      const auto& a = result.geotags[static_cast<size_t>(result.key_frames[pair.key1].frame)];
-      const auto& b = result.geotags[static_cast<size_t>(result.key_frames[pair.key2].frame)];
-      *reach = std::max(*reach, 3.0 * std::hypot(a->accuracy_m, b->accuracy_m));
-      farthest = std::max(farthest, distance.value_or(0));
-    }
-    return farthest;
+  // Whether key frames a and b lie beyond `radius` plus three times their
+  // geotags' combined accuracy (3 m each here).
+  const auto beyond = [](const FrontEndResult& result, int a, int b, double radius) {
+    const auto distance = GeotagDistance(result, a, b);
+    EXPECT_TRUE(distance.has_value());
+    const auto& tag_a = result.geotags[static_cast<size_t>(result.key_frames[a].frame)];
+    const auto& tag_b = result.geotags[static_cast<size_t>(result.key_frames[b].frame)];
+    EXPECT_GT(tag_a->accuracy_m, 0);
+    return distance.value_or(0) > radius + 3.0 * std::hypot(tag_a->accuracy_m, tag_b->accuracy_m);
+  };
+  const auto loops_beyond = [&](const FrontEndResult& result, double radius) {
+    return std::count_if(result.pairs.begin(), result.pairs.end(), [&](const KeyFramePair& pair) {
+      return pair.kind == "loop" && beyond(result, pair.key1, pair.key2, radius);
+    });
   };
   options.loop_radius_m = 0;
   const FrontEndResult ungated = RunFrontEnd(options);
   ASSERT_EQ(ungated.key_frames.size(), 20u);
   EXPECT_EQ(ungated.loop_pairs_beyond_radius, 0);
-  double margin = 0;
-  const double ungated_farthest = farthest_loop(ungated, &margin);
-  ASSERT_GT(margin, 0);  // the simulated geotags state their accuracy
-  EXPECT_GT(ungated_farthest, 10.0 + margin);
+  EXPECT_GT(loops_beyond(ungated, 10.0), 0);
 
   options.loop_radius_m = 10.0;
   const FrontEndResult gated = RunFrontEnd(options);
-  double gated_margin = 0;
-  EXPECT_LE(farthest_loop(gated, &gated_margin), 10.0 + margin);
+  EXPECT_EQ(loops_beyond(gated, 10.0), 0);
   EXPECT_GT(std::count_if(gated.pairs.begin(), gated.pairs.end(),
                           [](const KeyFramePair& pair) { return pair.kind == "loop"; }),
             0);
-  EXPECT_GT(gated.loop_pairs_beyond_radius, 0);
+  // The pairs kept out: every pair farther apart than the sequential
+  // neighbours (2) and beyond reach, counted from the geotags.
+  int64_t expected_beyond = 0;
+  for (int a = 0; a < 20; ++a) {
+    for (int b = a + options.sequential_neighbours + 1; b < 20; ++b) {
+      expected_beyond += beyond(gated, a, b, 10.0) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(expected_beyond, 0);
+  EXPECT_EQ(gated.loop_pairs_beyond_radius, expected_beyond);
   const nlohmann::json json = nlohmann::json::parse(FrontEndToJson(gated));
   EXPECT_EQ(json["loop_radius_m"], 10.0);
   EXPECT_EQ(json["loop_pairs_beyond_radius"], gated.loop_pairs_beyond_radius);
