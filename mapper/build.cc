@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <optional>
@@ -200,7 +201,40 @@ std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional
 
 void DropGeotagOutliers(double max_error_m, Reconstruction* r,
                         std::vector<ImageOutcome>* outcomes) {
+  // Registered key frames with a geotag, in order, and whether each stays.
+  std::vector<std::pair<int, bool>> tagged;
   for (size_t i = 0; i < r->images.size(); ++i) {
+    const std::optional<double> off = GeotagOutlierDistance(r->images[i]);
+    if (off) tagged.emplace_back(static_cast<int>(i), *off <= max_error_m);
+  }
+  // An untagged key frame goes with its tagged neighbours (the nearest
+  // before and after it): when every one of them leaves, so does it.
+  std::vector<std::string> untagged_drops(r->images.size());
+  for (size_t i = 0; i < r->images.size(); ++i) {
+    if (!r->images[i].registered || r->images[i].prior_center) continue;
+    const auto after =
+        std::lower_bound(tagged.begin(), tagged.end(), std::make_pair(static_cast<int>(i), false));
+    std::vector<std::pair<int, bool>> neighbours;
+    if (after != tagged.begin()) neighbours.push_back(*std::prev(after));
+    if (after != tagged.end()) neighbours.push_back(*after);
+    if (neighbours.empty() ||
+        std::any_of(neighbours.begin(), neighbours.end(), [](const auto& n) { return n.second; })) {
+      continue;
+    }
+    std::string names;
+    for (const auto& n : neighbours) {
+      names += (names.empty() ? "" : " and ") + r->images[static_cast<size_t>(n.first)].name;
+    }
+    untagged_drops[i] =
+        "it has no geotag, and its nearest key frames with one (" + names + ") leave the map";
+  }
+  for (size_t i = 0; i < r->images.size(); ++i) {
+    if (!untagged_drops[i].empty()) {
+      LogWarning() << "key frame " << r->images[i].name << " leaves the map: " << untagged_drops[i];
+      r->DeregisterImage(static_cast<int>(i));
+      (*outcomes)[i] = {-1, "dropped: " + untagged_drops[i]};
+      continue;
+    }
     const ReconstructionImage& image = r->images[i];
     const std::optional<double> off = GeotagOutlierDistance(image);
     if (!off || *off <= max_error_m) continue;

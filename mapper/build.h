@@ -111,7 +111,10 @@ std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional
 // Key frames farther than `max_error_m` (GeotagOutlierDistance) from their
 // geotags leave the map, with the reason in `outcomes`: either the pose is
 // wrong (a false registration would mislead every shot matched to it) or
-// the geotag is, and the key frames around it cover its view.
+// the geotag is, and the key frames around it cover its view. A key frame
+// without a geotag goes with its nearest geotagged key frames before and
+// after it: when all of them leave, it does too, since nothing else checks
+// its pose.
 void DropGeotagOutliers(double max_error_m, Reconstruction* r, std::vector<ImageOutcome>* outcomes);
 
 }  // namespace bimodal

@@ -256,42 +256,76 @@ TEST_F(BuildTest, CommandWritesMapAndReportAndKeepsAMapOnFailure) {
   EXPECT_EQ(std::filesystem::last_write_time(map_path), before);
 }
 
+// A registered key frame at `centre` (identity rotation) with a geotag
+// prior of 3 m horizontal and 4.5 m vertical sigma, or none.
+ReconstructionImage TaggedImage(const std::string& name, const Eigen::Vector3d& centre,
+                                const std::optional<Eigen::Vector3d>& geotag) {
+  ReconstructionImage image;
+  image.name = name;
+  image.registered = true;
+  image.cam_from_world = Rigid3d(Eigen::Quaterniond::Identity(), -centre);
+  image.prior_center = geotag;
+  image.prior_sigma_horizontal_m = geotag ? 3.0 : 0.0;
+  image.prior_sigma_vertical_m = geotag ? 4.5 : 0.0;
+  return image;
+}
+
 TEST(GeotagOutlierTest, HeightCountsInProportionToTheVerticalSigma) {
   // Geotags of 3 m horizontal and 4.5 m vertical sigma (vertical_factor
   // 1.5), the inlier distance 10 m. An 11 m offset straight up is 7.33
   // horizontal metres and stays (the sample's every-frame map dropped a key
   // frame 11.1 m from its geotag whose pose was 0.31 m from the truth); the
   // same 11 m sideways leaves, with both figures in the reason.
+  // An untagged key frame after the one that stays stays too.
   Reconstruction r;
-  const auto tagged = [](const std::string& name, const Eigen::Vector3d& centre,
-                         const std::optional<Eigen::Vector3d>& geotag) {
-    ReconstructionImage image;
-    image.name = name;
-    image.registered = true;
-    image.cam_from_world = Rigid3d(Eigen::Quaterniond::Identity(), -centre);
-    image.prior_center = geotag;
-    image.prior_sigma_horizontal_m = geotag ? 3.0 : 0.0;
-    image.prior_sigma_vertical_m = geotag ? 4.5 : 0.0;
-    return image;
-  };
   const Eigen::Vector3d at(5.0, 7.0, 2.0);
-  r.images.push_back(tagged("up", at, at - Eigen::Vector3d(0.0, 0.0, 11.0)));
-  r.images.push_back(tagged("east", at, at - Eigen::Vector3d(11.0, 0.0, 0.0)));
-  r.images.push_back(tagged("untagged", at, std::nullopt));
-  EXPECT_NEAR(*GeotagOutlierDistance(r.images[0]), 11.0 / 1.5, 1e-9);
-  EXPECT_NEAR(*GeotagOutlierDistance(r.images[1]), 11.0, 1e-9);
+  r.images.push_back(TaggedImage("east", at, at - Eigen::Vector3d(11.0, 0.0, 0.0)));
+  r.images.push_back(TaggedImage("up", at, at - Eigen::Vector3d(0.0, 0.0, 11.0)));
+  r.images.push_back(TaggedImage("untagged", at, std::nullopt));
+  EXPECT_NEAR(*GeotagOutlierDistance(r.images[0]), 11.0, 1e-9);
+  EXPECT_NEAR(*GeotagOutlierDistance(r.images[1]), 11.0 / 1.5, 1e-9);
   EXPECT_FALSE(GeotagOutlierDistance(r.images[2]).has_value());
   std::vector<ImageOutcome> outcomes(3, ImageOutcome{0, "registered"});
   DropGeotagOutliers(10.0, &r, &outcomes);
-  EXPECT_EQ(outcomes[0].component, 0);
-  EXPECT_TRUE(r.images[0].registered);
-  EXPECT_FALSE(r.images[1].registered);
+  EXPECT_EQ(outcomes[1].component, 0);
+  EXPECT_FALSE(r.images[0].registered);
+  EXPECT_TRUE(r.images[1].registered);
   EXPECT_TRUE(r.images[2].registered);
-  EXPECT_EQ(outcomes[1].component, -1);
-  EXPECT_NE(outcomes[1].reason.find("11 m from its geotag"), std::string::npos)
-      << outcomes[1].reason;
-  EXPECT_NE(outcomes[1].reason.find("inlier distance 10 m"), std::string::npos)
-      << outcomes[1].reason;
+  EXPECT_EQ(outcomes[0].component, -1);
+  EXPECT_NE(outcomes[0].reason.find("11 m from its geotag"), std::string::npos)
+      << outcomes[0].reason;
+  EXPECT_NE(outcomes[0].reason.find("inlier distance 10 m"), std::string::npos)
+      << outcomes[0].reason;
+}
+
+// Key frames without a geotag go with their nearest geotagged neighbours:
+// one between a key frame that stays and one that leaves stays; one after
+// the last, which leaves, leaves too, and says why. With no geotag at all
+// nothing is checked.
+TEST(GeotagOutlierTest, AnUntaggedKeyFrameGoesWithItsTaggedNeighbours) {
+  Reconstruction r;
+  const Eigen::Vector3d far(50.0, 0.0, 0.0);
+  r.images.push_back(TaggedImage("stays", Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()));
+  r.images.push_back(TaggedImage("between", Eigen::Vector3d(5.0, 0.0, 0.0), std::nullopt));
+  r.images.push_back(TaggedImage("leaves", far, Eigen::Vector3d(10.0, 0.0, 0.0)));
+  r.images.push_back(TaggedImage("after", far + Eigen::Vector3d(5.0, 0.0, 0.0), std::nullopt));
+  std::vector<ImageOutcome> outcomes(4, ImageOutcome{0, "registered"});
+  DropGeotagOutliers(10.0, &r, &outcomes);
+  EXPECT_TRUE(r.images[0].registered);
+  EXPECT_TRUE(r.images[1].registered);
+  EXPECT_FALSE(r.images[2].registered);
+  EXPECT_FALSE(r.images[3].registered);
+  EXPECT_EQ(outcomes[1].reason, "registered");
+  EXPECT_EQ(outcomes[3].component, -1);
+  EXPECT_EQ(outcomes[3].reason,
+            "dropped: it has no geotag, and its nearest key frames with one (leaves) leave the "
+            "map");
+
+  Reconstruction untagged;
+  untagged.images.push_back(TaggedImage("alone", far, std::nullopt));
+  std::vector<ImageOutcome> alone(1, ImageOutcome{0, "registered"});
+  DropGeotagOutliers(10.0, &untagged, &alone);
+  EXPECT_TRUE(untagged.images[0].registered);
 }
 
 // A map that carries runs of key frames away from their geotags. Upright
