@@ -3,8 +3,10 @@
 //
 //   front end (front_end.h: features, the paper's key frames, verified
 //   matches) -> incremental SfM over the key frames (incremental_sfm.h) ->
-//   geo-registration with an up-vector prior and a bundle adjustment with
-//   geotag priors (geo_register.h) -> every other frame registered against
+//   geo-registration with an up-vector prior (geo_register.h) -> runs of
+//   key frames carried away from their geotags joined again by them, and
+//   the key frames still off dropped (geotag_outliers.h) -> a bundle
+//   adjustment with geotag priors -> every other frame registered against
 //   the map (P3P RANSAC on its matches to the key frames around it) ->
 //   the map (shared/map/map.h) and a JSON build report.
 //
@@ -24,6 +26,7 @@
 
 #include "mapper/front_end.h"
 #include "mapper/geo_register.h"
+#include "mapper/geotag_outliers.h"
 #include "mapper/incremental_sfm.h"
 #include "shared/map/map.h"
 
@@ -50,16 +53,6 @@ struct FramePose {
   std::string reason;  // how it was posed, or why not
 };
 
-// A run of key frames cut from the map where it left their geotags and
-// joined again by them (RejoinGeotagOutlierRuns).
-struct RejoinedRun {
-  int first_key_frame = 0, last_key_frame = 0;  // image indices, inclusive
-  std::vector<int> key_frames;                  // registered in the run (image indices)
-  int inliers = 0;                              // of its geotags, in the similarity's RANSAC
-  double rms_error_m = 0.0;                     // over them
-  std::string description;  // for the log and its key frames' outcomes in the report
-};
-
 struct BuildResult {
   Map map;
   FrontEndResult front_end;  // key-frame features moved into the map
@@ -82,39 +75,5 @@ BuildResult RunBuild(const BuildOptions& options);
 // The build report: inputs, counts per stage, components, geo residuals,
 // per-frame poses or reasons, timings.
 std::string BuildReportJson(const BuildResult& result);
-
-// How far a registered image's camera centre is from its geotag prior, in
-// horizontal metres: the vertical part is scaled by the prior's horizontal
-// over its vertical sigma, as the adjustment with priors weighs it (GPS
-// height is the noisier: vertical_factor 1.5). nullopt for an image
-// unregistered or without a prior.
-std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image);
-
-// A map that folds at a weak link, or drifts along a street, carries whole
-// runs of key frames away from their geotags. Each run of consecutive
-// outliers (registered key frames farther than the options' max_error_m,
-// GeotagOutlierDistance, from their geotags; no inlier between two of them,
-// and key frames without a geotag between two outliers, or between one and
-// the end of the sequence, go with them) with
-// at least twice min_geotags geotags (a similarity's 7 degrees of freedom
-// fit almost any three poses to three geotags) is cut from the map with the
-// points two or more of its key frames see, geo-registered by its own
-// geotags (`options`, whose origin is the map's), and joins the map again
-// where they place it, as a component of its own would. `r` is in ENU
-// already and `geotags` is per image. A run whose own geotags do not
-// register it is left as it was, for DropGeotagOutliers. Returns the runs
-// joined again, in image order.
-std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional<Geotag>>& geotags,
-                                                 const GeoRegisterOptions& options,
-                                                 Reconstruction* r);
-
-// Key frames farther than `max_error_m` (GeotagOutlierDistance) from their
-// geotags leave the map, with the reason in `outcomes`: either the pose is
-// wrong (a false registration would mislead every shot matched to it) or
-// the geotag is, and the key frames around it cover its view. A key frame
-// without a geotag goes with its nearest geotagged key frames before and
-// after it: when all of them leave, it does too, since nothing else checks
-// its pose.
-void DropGeotagOutliers(double max_error_m, Reconstruction* r, std::vector<ImageOutcome>* outcomes);
 
 }  // namespace bimodal

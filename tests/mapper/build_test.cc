@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "mapper/geotag_outliers.h"
 #include "shared/geodesy/geodesy.h"
 #include "shared/geometry/rigid3.h"
 #include "shared/geometry/sim3.h"
