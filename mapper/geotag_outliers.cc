@@ -65,6 +65,16 @@ std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image) {
 
 namespace {
 
+// GeotagOutlierDistance of each image of `r` (nullopt: unregistered or
+// without a geotag).
+std::vector<std::optional<double>> OutlierDistances(const Reconstruction& r) {
+  std::vector<std::optional<double>> distances;
+  for (const ReconstructionImage& image : r.images) {
+    distances.push_back(GeotagOutlierDistance(image));
+  }
+  return distances;
+}
+
 // The key frames of `run` of `r` (registered; the others not) with the
 // points two or more of them see, without features (geo-registration needs
 // only poses and points): a component of its own.
@@ -111,10 +121,10 @@ std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional
   std::vector<std::vector<int>> runs;
   std::vector<int> current, untagged;
   bool inlier_before = false;  // a tagged inlier since the sequence began
+  const std::vector<std::optional<double>> distances = OutlierDistances(*r);
   for (size_t i = 0; i < r->images.size(); ++i) {
-    const ReconstructionImage& image = r->images[i];
-    if (!image.registered) continue;
-    const std::optional<double> off = GeotagOutlierDistance(image);
+    if (!r->images[i].registered) continue;
+    const std::optional<double>& off = distances[i];
     if (!off) {
       untagged.push_back(static_cast<int>(i));
       continue;
@@ -168,10 +178,10 @@ std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional
 void DropGeotagOutliers(double max_error_m, Reconstruction* r,
                         std::vector<ImageOutcome>* outcomes) {
   // Registered key frames with a geotag, in order, and whether each stays.
+  const std::vector<std::optional<double>> distances = OutlierDistances(*r);
   std::vector<std::pair<int, bool>> tagged;
   for (size_t i = 0; i < r->images.size(); ++i) {
-    const std::optional<double> off = GeotagOutlierDistance(r->images[i]);
-    if (off) tagged.emplace_back(static_cast<int>(i), *off <= max_error_m);
+    if (distances[i]) tagged.emplace_back(static_cast<int>(i), *distances[i] <= max_error_m);
   }
   // An untagged key frame goes with its tagged neighbours (the nearest
   // before and after it): when every one of them leaves, so does it.
@@ -202,7 +212,7 @@ void DropGeotagOutliers(double max_error_m, Reconstruction* r,
       continue;
     }
     const ReconstructionImage& image = r->images[i];
-    const std::optional<double> off = GeotagOutlierDistance(image);
+    const std::optional<double>& off = distances[i];
     if (!off || *off <= max_error_m) continue;
     const std::string figures = FormatShortest(*DistanceToGeotag(image)) + " m from its geotag (" +
                                 FormatShortest(*off) + " m with its height weighed by the " +
