@@ -434,6 +434,7 @@ std::string BuildReportJson(const BuildResult& result) {
   for (const RejoinedRun& run : result.rejoined_runs) {
     rejoined.push_back({{"first_key_frame", run.first_key_frame},
                         {"last_key_frame", run.last_key_frame},
+                        {"pass", run.pass},
                         {"key_frames", run.key_frames.size()},
                         {"inliers", run.inliers},
                         {"rms_error_m", run.rms_error_m}});

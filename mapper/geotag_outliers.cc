@@ -111,25 +111,22 @@ Reconstruction CutOut(const Reconstruction& r, const std::set<int>& run) {
   return part;
 }
 
-}  // namespace
-
-std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional<Geotag>>& geotags,
-                                                 const GeoRegisterOptions& options,
-                                                 Reconstruction* r) {
-  // The runs: outliers, and the untagged key frames between two of them or
-  // between one and an end of the sequence (nothing there checks them).
+// The runs of geotag outliers of `r` (RejoinGeotagOutlierRuns), in image
+// order: outliers, and the untagged key frames between two of them or
+// between one and an end of the sequence (nothing there checks them).
+std::vector<std::vector<int>> OutlierRuns(const Reconstruction& r, double max_error_m) {
   std::vector<std::vector<int>> runs;
   std::vector<int> current, untagged;
   bool inlier_before = false;  // a tagged inlier since the sequence began
-  const std::vector<std::optional<double>> distances = OutlierDistances(*r);
-  for (size_t i = 0; i < r->images.size(); ++i) {
-    if (!r->images[i].registered) continue;
+  const std::vector<std::optional<double>> distances = OutlierDistances(r);
+  for (size_t i = 0; i < r.images.size(); ++i) {
+    if (!r.images[i].registered) continue;
     const std::optional<double>& off = distances[i];
     if (!off) {
       untagged.push_back(static_cast<int>(i));
       continue;
     }
-    if (*off <= options.max_error_m) {
+    if (*off <= max_error_m) {
       if (!current.empty()) runs.push_back(current);
       current.clear();
       untagged.clear();
@@ -144,33 +141,56 @@ std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional
   }
   current.insert(current.end(), untagged.begin(), untagged.end());
   if (!current.empty() && current.size() > untagged.size()) runs.push_back(current);
+  return runs;
+}
 
+// Cuts `run` out of `r`, geo-registers it by its own geotags and merges it
+// back where they place it; nullopt (and `r` as it was) when they do not.
+std::optional<RejoinedRun> Rejoin(const std::vector<int>& run, int pass,
+                                  const std::vector<std::optional<Geotag>>& geotags,
+                                  const GeoRegisterOptions& options, Reconstruction* r) {
+  const std::set<int> members(run.begin(), run.end());
+  Reconstruction part = CutOut(*r, members);
+  std::vector<std::optional<Geotag>> part_geotags(r->images.size());
+  for (const int i : run) part_geotags[static_cast<size_t>(i)] = geotags[static_cast<size_t>(i)];
+  const GeoRegisterResult placed = GeoRegister(&part, part_geotags, options);
+  const std::string what = "key frames " + r->images[static_cast<size_t>(run.front())].name +
+                           " to " + r->images[static_cast<size_t>(run.back())].name + " (" +
+                           std::to_string(run.size()) + ")";
+  if (!placed.success) {
+    LogWarning() << what
+                 << " left their geotags and their own do not place them: " << placed.reason;
+    return std::nullopt;
+  }
+  for (const int i : run) r->DeregisterImage(i);
+  MergeComponent(part, r);
+  const std::string how =
+      "cut out with " + what + ", which had left their geotags, and joined again by their own (" +
+      std::to_string(placed.inliers) + " of " + std::to_string(placed.geotags) + " inliers, " +
+      FormatShortest(placed.rms_error_m) + " m rms; pass " + std::to_string(pass) + ")";
+  LogInfo() << how;
+  return RejoinedRun{run.front(), run.back(), run, pass, placed.inliers, placed.rms_error_m, how};
+}
+
+}  // namespace
+
+std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional<Geotag>>& geotags,
+                                                 const GeoRegisterOptions& options,
+                                                 Reconstruction* r) {
   std::vector<RejoinedRun> rejoined;
-  for (const std::vector<int>& run : runs) {
-    const std::set<int> members(run.begin(), run.end());
-    int tagged = 0;
-    for (const int i : run) tagged += r->images[static_cast<size_t>(i)].prior_center ? 1 : 0;
-    if (tagged < 2 * options.min_geotags) continue;
-    Reconstruction part = CutOut(*r, members);
-    std::vector<std::optional<Geotag>> part_geotags(r->images.size());
-    for (const int i : run) part_geotags[static_cast<size_t>(i)] = geotags[static_cast<size_t>(i)];
-    const GeoRegisterResult placed = GeoRegister(&part, part_geotags, options);
-    const std::string what = "key frames " + r->images[static_cast<size_t>(run.front())].name +
-                             " to " + r->images[static_cast<size_t>(run.back())].name + " (" +
-                             std::to_string(run.size()) + ")";
-    if (!placed.success) {
-      LogWarning() << what
-                   << " left their geotags and their own do not place them: " << placed.reason;
-      continue;
+  std::set<std::vector<int>> tried;  // a run tried once gives the same answer again
+  for (int pass = 1; pass <= kRejoinPasses; ++pass) {
+    bool joined = false;
+    for (const std::vector<int>& run : OutlierRuns(*r, options.max_error_m)) {
+      int tagged = 0;
+      for (const int i : run) tagged += r->images[static_cast<size_t>(i)].prior_center ? 1 : 0;
+      if (tagged < 2 * options.min_geotags || !tried.insert(run).second) continue;
+      if (std::optional<RejoinedRun> done = Rejoin(run, pass, geotags, options, r)) {
+        rejoined.push_back(std::move(*done));
+        joined = true;
+      }
     }
-    for (const int i : run) r->DeregisterImage(i);
-    MergeComponent(part, r);
-    const std::string how =
-        "cut out with " + what + ", which had left their geotags, and joined again by their own (" +
-        std::to_string(placed.inliers) + " of " + std::to_string(placed.geotags) + " inliers, " +
-        FormatShortest(placed.rms_error_m) + " m rms)";
-    rejoined.push_back({run.front(), run.back(), run, placed.inliers, placed.rms_error_m, how});
-    LogInfo() << how;
+    if (!joined) break;
   }
   return rejoined;
 }

@@ -21,6 +21,7 @@ namespace bimodal {
 struct RejoinedRun {
   int first_key_frame = 0, last_key_frame = 0;  // image indices, inclusive
   std::vector<int> key_frames;                  // registered in the run (image indices)
+  int pass = 1;                                 // of RejoinGeotagOutlierRuns that joined it
   int inliers = 0;                              // of its geotags, in the similarity's RANSAC
   double rms_error_m = 0.0;                     // over them
   std::string description;  // for the log and its key frames' outcomes in the report
@@ -54,8 +55,15 @@ std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image);
 // geotags (`options`, whose origin is the map's), and joins the map again
 // where they place it, as a component of its own would. `r` is in ENU
 // already and `geotags` is per image. A run whose own geotags do not
-// register it is left as it was, for DropGeotagOutliers. Returns the runs
-// joined again, in image order.
+// register it is left as it was, for DropGeotagOutliers. One similarity fits
+// only part of a run that drifts, or of two pieces that left the map at two
+// weak links: so the runs are found and joined again in passes, until a pass
+// joins none or kRejoinPasses have run; a run tried once is not tried again.
+// Returns the runs joined again, pass by pass, each pass's in image order.
+// The whole city (818 key frames, 6.9 km of drive; builds of 85374ee's):
+// one pass joined 7 runs, and 437 key frames stayed; passes until one
+// joined none joined 7, 11, 5 and 1 runs, and 767 stayed.
+inline constexpr int kRejoinPasses = 5;
 std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional<Geotag>>& geotags,
                                                  const GeoRegisterOptions& options,
                                                  Reconstruction* r);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -329,6 +330,51 @@ TEST(GeotagOutlierTest, AnUntaggedKeyFrameGoesWithItsTaggedNeighbours) {
   EXPECT_TRUE(untagged.images[0].registered);
 }
 
+// Upright key frames at `centres` (ENU) in `r`, each looking left of the
+// way (x along it from the key frame before, y down), with two keypoints and
+// a geotag of 3 m (4.5 m vertical) where it stands, but those in `untagged`;
+// `geotags` gets one entry per key frame.
+void AddStreet(const std::vector<Eigen::Vector3d>& centres, const std::set<size_t>& untagged,
+               const EnuFrame& enu, Reconstruction* r,
+               std::vector<std::optional<Geotag>>* geotags) {
+  for (size_t i = 0; i < centres.size(); ++i) {
+    const Eigen::Vector3d along =
+        (i == 0 ? centres[1] - centres[0] : centres[i] - centres[i - 1]).normalized();
+    Eigen::Matrix3d cam_from_world;
+    cam_from_world.row(0) = along.transpose();
+    cam_from_world.row(1) = -Eigen::Vector3d::UnitZ().transpose();
+    cam_from_world.row(2) = along.cross(-Eigen::Vector3d::UnitZ()).transpose();
+    ReconstructionImage image;
+    image.name = "key" + std::to_string(i);
+    image.frame = static_cast<int>(i);
+    image.registered = true;
+    image.cam_from_world =
+        Rigid3d(Eigen::Quaterniond(cam_from_world), -cam_from_world * centres[i]);
+    image.point_of_keypoint.assign(2, kNoPoint);
+    if (untagged.count(i) != 0) {
+      r->images.push_back(image);
+      geotags->emplace_back();
+      continue;
+    }
+    image.prior_center = centres[i];
+    image.prior_sigma_horizontal_m = 3.0;
+    image.prior_sigma_vertical_m = 4.5;
+    r->images.push_back(image);
+    geotags->emplace_back(Geotag{enu.ToGeodetic(centres[i]), 3.0, false});
+  }
+}
+
+// Turns and moves key frames first to last of `r` by `world_from_world` (a
+// point x goes to world_from_world * x).
+void MoveKeyFrames(int first, int last, const Eigen::Isometry3d& world_from_world,
+                   Reconstruction* r) {
+  const Eigen::Isometry3d inverse = world_from_world.inverse();
+  for (int i = first; i <= last; ++i) {
+    Rigid3d& pose = r->images[static_cast<size_t>(i)].cam_from_world;
+    pose = pose * Rigid3d(Eigen::Quaterniond(inverse.rotation()), inverse.translation());
+  }
+}
+
 // A map that carries runs of key frames away from their geotags. Upright
 // cameras along an L (ten east, then nineteen north, 5 m apart), each but the
 // last geotagged where it stands (3 m accuracy), are registered in ENU. Then
@@ -352,55 +398,21 @@ TEST(GeotagOutlierTest, ARunCarriedAwayFromItsGeotagsJoinsAgainByThem) {
   const size_t untagged = centres.size() - 1;
   Reconstruction r;
   std::vector<std::optional<Geotag>> geotags;
-  for (size_t i = 0; i < centres.size(); ++i) {
-    // Upright, looking along the way: x east or north, y down, z ahead.
-    Eigen::Matrix3d cam_from_world;
-    if (i < 10) {
-      cam_from_world << 1, 0, 0, 0, 0, -1, 0, 1, 0;
-    } else {
-      cam_from_world << 0, 1, 0, 0, 0, -1, -1, 0, 0;
-    }
-    ReconstructionImage image;
-    image.name = "key" + std::to_string(i);
-    image.frame = static_cast<int>(i);
-    image.registered = true;
-    image.cam_from_world =
-        Rigid3d(Eigen::Quaterniond(cam_from_world), -cam_from_world * centres[i]);
-    image.point_of_keypoint.assign(2, kNoPoint);
-    if (i == untagged) {
-      r.images.push_back(image);
-      geotags.emplace_back();
-      continue;
-    }
-    image.prior_center = centres[i];
-    image.prior_sigma_horizontal_m = 3.0;
-    image.prior_sigma_vertical_m = 4.5;
-    r.images.push_back(image);
-    geotags.emplace_back(Geotag{enu.ToGeodetic(centres[i]), 3.0, false});
-  }
+  AddStreet(centres, {untagged}, enu, &r, &geotags);
   const Eigen::Vector3d seen(30.0, 20.0, 3.0);
   const int64_t inside = r.AddPoint(seen, {{8, 0}, {9, 0}});
   const int64_t shared = r.AddPoint(Eigen::Vector3d(40.0, 30.0, 3.0), {{12, 1}, {14, 1}});
 
-  // Turn and move a run by `world_from_world` (a point x goes to
-  // world_from_world * x).
-  const auto move = [&r](int first, int last, const Eigen::Isometry3d& world_from_world) {
-    for (int i = first; i <= last; ++i) {
-      Rigid3d& pose = r.images[static_cast<size_t>(i)].cam_from_world;
-      const Eigen::Isometry3d inverse = world_from_world.inverse();
-      pose = pose * Rigid3d(Eigen::Quaterniond(inverse.rotation()), inverse.translation());
-    }
-  };
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (int i = 6; i <= 13; ++i) centroid += centres[static_cast<size_t>(i)] / 8.0;
   const Eigen::Isometry3d fold =
       Eigen::Translation3d(centroid + Eigen::Vector3d(21.0, -21.0, 0.0)) *
       Eigen::AngleAxisd(20.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
       Eigen::Translation3d(-centroid);
-  move(6, 13, fold);
+  MoveKeyFrames(6, 13, fold, &r);
   r.points.at(inside).position = fold * seen;
-  move(16, 18, Eigen::Isometry3d(Eigen::Translation3d(20.0, 0.0, 0.0)));
-  move(21, 28, Eigen::Isometry3d(Eigen::Translation3d(30.0, 0.0, 0.0)));
+  MoveKeyFrames(16, 18, Eigen::Isometry3d(Eigen::Translation3d(20.0, 0.0, 0.0)), &r);
+  MoveKeyFrames(21, 28, Eigen::Isometry3d(Eigen::Translation3d(30.0, 0.0, 0.0)), &r);
   for (int i = 6; i <= 13; ++i) {
     const std::optional<double> off = GeotagOutlierDistance(r.images[static_cast<size_t>(i)]);
     ASSERT_TRUE(off.has_value()) << i;
@@ -448,4 +460,53 @@ TEST(GeotagOutlierTest, ARunCarriedAwayFromItsGeotagsJoinsAgainByThem) {
 }
 
 }  // namespace
+// Two pieces that left the map at two weak links, one after the other, are
+// one run of outliers; one similarity places only one of them. Upright
+// cameras along a U (ten east, nineteen north, ten west, 5 m apart), each
+// geotagged where it stands. Key frames 20-31, round the second corner, are
+// moved 30 m east; 32-38, the rest of the west leg, 40 m south. The first
+// pass cuts out 20-38 and places the larger piece by its 12 geotags (the
+// other ends 50 m off); the second cuts out 32-38 alone and places it by
+// its 7, with the point two of its key frames see. A third finds no run.
+TEST(GeotagOutlierTest, APassAfterAnotherPlacesWhatTheFirstSimilarityLeft) {
+  const Geodetic origin{43.4723, -80.5449, 330.0};
+  const EnuFrame enu(origin);
+  std::vector<Eigen::Vector3d> centres;
+  for (int i = 0; i < 10; ++i) centres.emplace_back(5.0 * i, 0.0, 0.0);
+  for (int i = 0; i < 19; ++i) centres.emplace_back(45.0, 5.0 * (i + 1), 0.0);
+  for (int i = 0; i < 10; ++i) centres.emplace_back(40.0 - 5.0 * i, 95.0, 0.0);
+  Reconstruction r;
+  std::vector<std::optional<Geotag>> geotags;
+  AddStreet(centres, {}, enu, &r, &geotags);
+  const Eigen::Vector3d seen(10.0, 110.0, 3.0);
+  r.AddPoint(seen, {{33, 0}, {34, 0}});
+  MoveKeyFrames(20, 31, Eigen::Isometry3d(Eigen::Translation3d(30.0, 0.0, 0.0)), &r);
+  const Eigen::Isometry3d south(Eigen::Translation3d(0.0, -40.0, 0.0));
+  MoveKeyFrames(32, 38, south, &r);
+  r.points.begin()->second.position = south * seen;
+
+  GeoRegisterOptions options;
+  options.origin = origin;
+  const std::vector<RejoinedRun> runs = RejoinGeotagOutlierRuns(geotags, options, &r);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].first_key_frame, 20);
+  EXPECT_EQ(runs[0].last_key_frame, 38);
+  EXPECT_EQ(runs[0].pass, 1);
+  EXPECT_EQ(runs[0].inliers, 12);
+  EXPECT_LT(runs[0].rms_error_m, 1e-6);
+  EXPECT_EQ(runs[1].first_key_frame, 32);
+  EXPECT_EQ(runs[1].last_key_frame, 38);
+  EXPECT_EQ(runs[1].pass, 2);
+  EXPECT_EQ(runs[1].inliers, 7);
+  EXPECT_LT(runs[1].rms_error_m, 1e-6);
+  EXPECT_NE(runs[1].description.find("pass 2"), std::string::npos) << runs[1].description;
+  for (size_t i = 0; i < r.images.size(); ++i) {
+    ASSERT_TRUE(r.images[i].registered) << i;
+    EXPECT_LT((CameraCenterInWorld(r.images[i].cam_from_world) - centres[i]).norm(), 1e-6) << i;
+  }
+  ASSERT_EQ(r.points.size(), 1u);
+  EXPECT_LT((r.points.begin()->second.position - seen).norm(), 1e-6);
+  EXPECT_EQ(r.points.begin()->second.track.size(), 2u);
+}
+
 }  // namespace bimodal
