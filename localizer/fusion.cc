@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <tuple>
 #include <utility>
 
 #include <Eigen/Cholesky>
@@ -164,6 +165,13 @@ class EvidenceModel {
     return radio_power_ * p.radio_log_likelihood + prior +
            VisualLogLikelihood(p.position, p.visual) + bridge;
   }
+  // A fresh cloud's log posterior density at a relocated particle given
+  // its visual mode, up to a constant: the evidence times the flat prior
+  // (the occupancy prior where there is one).
+  double LogDensityGivenMode(const FusionParticle& p) const {
+    return radio_power_ * p.radio_log_likelihood + p.radio_log_prior +
+           VisualLogLikelihood(p.position, p.visual);
+  }
   double LogPrior(const FusionParticle& p) const {
     const double log_prior = LogModePrior(p.visual);
     if (p.relocated) return log_prior + proposal_.LogDensity(p.position);
@@ -268,23 +276,104 @@ Eigen::Vector2d CentralMean(const std::vector<Eigen::Vector2d>& points, int shif
   return center;
 }
 
+// The densest point of `points`, and how many of them lie within `radius`
+// (m) of it: the mode of their kernel density (a Gaussian kernel of
+// Silverman's bandwidth for two dimensions, sigma n^(-1/6), at least half
+// of `radius`), found by mean shift (Comaniciu and Meer 2002) from the
+// densest of up to kDensestStarts of the points, spread over their order (a
+// resampled cloud is in no spatial order). A radio posterior can have
+// several parts (the masts' powers fit two places), and its mean, or its
+// central mean, can fall between them, where the phone is not. A cloud far
+// narrower than `radius` (a visual fix) gives its plain mean.
+std::pair<Eigen::Vector2d, size_t> DensestCentre(const std::vector<Eigen::Vector2d>& points,
+                                                 double radius) {
+  constexpr size_t kDensestStarts = 64;
+  constexpr int kMaxShifts = 50;
+  if (points.empty()) return {Eigen::Vector2d::Zero(), 0};
+  const double n = static_cast<double>(points.size());
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& x : points) mean += x / n;
+  double spread = 0.0;  // the trace of the covariance
+  for (const Eigen::Vector2d& x : points) spread += (x - mean).squaredNorm() / n;
+  const double h = std::max(0.5 * radius, std::sqrt(spread / 2.0) * std::pow(n, -1.0 / 6.0));
+  const double inverse_two_h2 = 1.0 / (2.0 * h * h);
+  const auto weight = [inverse_two_h2](const Eigen::Vector2d& x, const Eigen::Vector2d& center) {
+    return std::exp(-(x - center).squaredNorm() * inverse_two_h2);
+  };
+  const size_t step = std::max<size_t>(1, points.size() / kDensestStarts);
+  Eigen::Vector2d center = points[0];
+  double best_density = -1.0;
+  for (size_t i = 0; i < points.size(); i += step) {
+    double density = 0.0;
+    for (const Eigen::Vector2d& x : points) density += weight(x, points[i]);
+    if (density > best_density) {
+      best_density = density;
+      center = points[i];
+    }
+  }
+  for (int shift = 0; shift < kMaxShifts; ++shift) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    double total = 0.0;
+    for (const Eigen::Vector2d& x : points) {
+      const double w = weight(x, center);
+      sum += w * x;
+      total += w;
+    }
+    const Eigen::Vector2d next = sum / total;
+    const bool settled = (next - center).norm() <= 1e-4 * h;
+    center = next;
+    if (settled) break;
+  }
+  size_t count = 0;
+  for (const Eigen::Vector2d& x : points) count += (x - center).norm() <= radius ? 1 : 0;
+  return {center, count};
+}
+
 struct ModeChoice {
   int mode = -1;
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
 };
 
+// A mode's particles: positions, and (a fresh cloud's) their log posterior
+// density given the mode, up to a constant; empty otherwise.
+struct ModeMembers {
+  std::vector<Eigen::Vector2d> positions;
+  std::vector<double> log_densities;
+};
+
+// The answer given a mode: where its posterior density is highest. A fresh
+// cloud's density is known at each particle (the evidence times the flat
+// prior): its densest particle, the posterior's mode, as the radio's ml is
+// the likelihood's (a radio posterior is a ridge or a banana more often
+// than an ellipse, and its mass lies off its peak). A moved cloud's density
+// is not (the prediction is a mixture): DensestCentre's kernel estimate.
+// With a decision radius of 0, the central mean. Returns the answer and the
+// count of the mode's particles within the decision radius of it.
+std::pair<Eigen::Vector2d, size_t> ModeAnswer(const ModeMembers& members,
+                                              const FusionOptions& options) {
+  const double radius = options.decision_radius_m;
+  if (radius <= 0.0) return {CentralMean(members.positions, options.estimate_shifts), 0};
+  if (members.log_densities.empty()) return DensestCentre(members.positions, radius);
+  const size_t densest = static_cast<size_t>(
+      std::max_element(members.log_densities.begin(), members.log_densities.end()) -
+      members.log_densities.begin());
+  const Eigen::Vector2d center = members.positions[densest];
+  size_t count = 0;
+  for (const Eigen::Vector2d& x : members.positions) count += (x - center).norm() <= radius ? 1 : 0;
+  return {center, count};
+}
+
 // The mode with the most of its own particles within decision_radius_m of
-// its own central mean (the posterior mass of "this account is true and the
-// phone is within decision_radius_m of its answer"), among the modes holding
-// at least decision_min_share of the cloud (all of them if none does); ties,
-// and a radius of 0, go to the mode with more particles, and then to the
-// lower mode. `modes` maps each mode to its particles' positions.
-ModeChoice ChooseMode(const std::map<int, std::vector<Eigen::Vector2d>>& modes,
-                      const FusionOptions& options) {
+// its own answer (ModeAnswer; the posterior mass of "this account is true
+// and the phone is within decision_radius_m of its answer"), among the
+// modes holding at least decision_min_share of the cloud (all of them if
+// none does); ties, and a radius of 0, go to the mode with more particles,
+// and then to the lower mode.
+ModeChoice ChooseMode(const std::map<int, ModeMembers>& modes, const FusionOptions& options) {
   size_t total = 0, largest = 0;
   for (const auto& [mode, members] : modes) {
-    total += members.size();
-    largest = std::max(largest, members.size());
+    total += members.positions.size();
+    largest = std::max(largest, members.positions.size());
   }
   const double min_size = std::min(options.decision_min_share * static_cast<double>(total),
                                    static_cast<double>(largest));
@@ -292,18 +381,13 @@ ModeChoice ChooseMode(const std::map<int, std::vector<Eigen::Vector2d>>& modes,
   size_t best_near = 0, best_size = 0;
   bool any = false;
   for (const auto& [mode, members] : modes) {
-    if (static_cast<double>(members.size()) < min_size) continue;
-    const Eigen::Vector2d center = CentralMean(members, options.estimate_shifts);
-    size_t near = 0;
-    if (options.decision_radius_m > 0.0) {
-      for (const Eigen::Vector2d& x : members) {
-        near += (x - center).norm() <= options.decision_radius_m ? 1 : 0;
-      }
-    }
-    if (!any || near > best_near || (near == best_near && members.size() > best_size)) {
+    const size_t size = members.positions.size();
+    if (static_cast<double>(size) < min_size) continue;
+    const auto [center, near] = ModeAnswer(members, options);
+    if (!any || near > best_near || (near == best_near && size > best_size)) {
       best = {mode, center};
       best_near = near;
-      best_size = members.size();
+      best_size = size;
       any = true;
     }
   }
@@ -311,20 +395,24 @@ ModeChoice ChooseMode(const std::map<int, std::vector<Eigen::Vector2d>>& modes,
 }
 
 // From an equal-weight cloud (resampled and moved): the modes' posterior,
-// and the estimate as the mean of the particles in one visual mode (eq. 9
-// given the mode: a mixture's overall mean can lie between a right fix and
-// the radio's place, where the phone is not); covariance and radius about
-// it hold all the particles; the status. `vision` has candidates or is null.
+// and the estimate as the densest point of one visual mode (ModeAnswer; a
+// mixture's overall mean, eq. 9, can lie between a right fix and the
+// radio's place, and a radio posterior's mean between its parts, where the
+// phone is not); covariance and radius about it hold all the particles; the
+// status. `vision` has candidates or is null; `fresh` is the evidence of a
+// fresh cloud (each particle's density known), else null.
 void Summarise(const std::vector<FusionParticle>& particles, const RadioEvidence* radio,
-               const VisionEvidence* vision, const FusionOptions& options,
-               FusionEstimate* estimate) {
+               const VisionEvidence* vision, const EvidenceModel* fresh,
+               const FusionOptions& options, FusionEstimate* estimate) {
   const bool have_radio = radio && radio->log_likelihood;
-  std::map<int, std::vector<Eigen::Vector2d>> modes;
+  std::map<int, ModeMembers> modes;
   std::vector<Eigen::Vector2d> positions;
   int relocated = 0;
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
   for (const FusionParticle& p : particles) {
-    modes[p.visual].push_back(p.position);
+    ModeMembers& members = modes[p.visual];
+    members.positions.push_back(p.position);
+    if (fresh) members.log_densities.push_back(fresh->LogDensityGivenMode(p));
     positions.push_back(p.position);
     relocated += p.relocated ? 1 : 0;
     velocity += p.velocity;
@@ -348,7 +436,7 @@ void Summarise(const std::vector<FusionParticle>& particles, const RadioEvidence
   estimate->radius_m = CoverageQuantile(distances, options.coverage);
   if (vision) {
     size_t right = 0;
-    for (const auto& [m, members] : modes) right += m >= 1 ? members.size() : 0;
+    for (const auto& [m, members] : modes) right += m >= 1 ? members.positions.size() : 0;
     estimate->vision_right_probability = static_cast<double>(right) / n;
     if (mode >= 1) estimate->vision_place = vision->candidates[static_cast<size_t>(mode - 1)].place;
   }
@@ -546,7 +634,7 @@ FusionEstimate FusionFilter::Update(std::optional<double> time_s, const RadioEvi
   estimate.log_evidence = report.log_evidence;
   estimate.cloud = std::move(report.positions);
   estimate.cloud_weights = std::move(report.weights);
-  Summarise(particles_, radio, vision, options_, &estimate);
+  Summarise(particles_, radio, vision, fresh ? &model : nullptr, options_, &estimate);
   return estimate;
 }
 
@@ -645,7 +733,7 @@ std::optional<FusionEstimate> FusionFilter::Smooth(const FusionEstimate& filtere
   estimate.reason.clear();
   estimate.vision_place = -1;
   estimate.vision_right_probability = 0.0;
-  Summarise(smoothed, radio, vision, options_, &estimate);
+  Summarise(smoothed, radio, vision, nullptr, options_, &estimate);
   if (estimate.status == "predicted") {
     estimate.reason = "no evidence at this report: the track's reports before and after it";
   }

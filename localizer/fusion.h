@@ -82,12 +82,20 @@ struct FusionOptions {
   // pose, grown by this much (m).
   double domain_margin_m = 50.0;
   double coverage = 0.95;  // share of estimates the radius should hold
-  // The estimate: the mean of one mode's particles, shifted this many times
-  // to the mean of the half nearest it (0: the plain mean, eq. 9 given the
-  // mode).
+  // The estimate given the mode, when decision_radius_m is 0: the mean of
+  // its particles, shifted this many times to the mean of the half nearest
+  // it (0: the plain mean, eq. 9 given the mode). Otherwise its densest
+  // point: a fresh cloud's particle of highest posterior density, a moved
+  // cloud's kernel density mode. The city cut (260 reports, radio alone;
+  // 85374ee's map): the densest particle gave a median of 52.2 m, p95 216
+  // m and RMS 90.5 m (ml 51.8, 215, 88.0), the central mean 55.7, 250 and
+  // 113; its 60 shots as sent a p95 of 85.1 m against 94.6. Jiading
+  // tracking (crossval --track --smooth --test-every 8): the kernel mode
+  // gave medians of 108.2 m filtered and 78.4 m smoothed, the central mean
+  // 114.5 and 80.4.
   int estimate_shifts = 10;
   // Which mode: the one with the most of its own posterior mass within this
-  // distance (m) of its own estimate, the answer most likely right to within
+  // distance (m) of its own estimate (its densest point), the answer most likely right to within
   // it (among the modes holding decision_min_share of the cloud). 50
   // m is the FCC's E911 horizontal benchmark (a dispatchable location). A
   // right fix holds its probability within the pose's metres; the wrong-fix

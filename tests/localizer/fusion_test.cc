@@ -45,10 +45,10 @@ VisionEvidence Vision(const Eigen::Vector2d& position, double sigma = 0.3) {
   return vision;
 }
 
-// 4000 particles: the estimate's Monte Carlo error about a 0.3 m fix,
-// measured over seeds 1-30, is 0.015 m RMS (0.034 m at worst) with radio
-// and 0.020 m (0.041 m) without; with 1000 particles 0.034 m (0.068 m),
-// as the resampled cloud holds duplicates.
+// 4000 particles: the estimate's Monte Carlo error about a 0.3 m fix (the
+// fresh cloud's densest particle), measured over seeds 1-30, is 0.0086 m
+// RMS (0.014 m at worst) with radio and 0.0075 m (0.015 m) without; with
+// 1000 particles 0.017 m (0.030 m).
 FusionEstimate Single(const RadioEvidence* radio, const VisionEvidence* vision, uint64_t seed = 1) {
   FusionOptions options;
   options.particles = 4000;
@@ -63,12 +63,40 @@ TEST(FusionTest, RadioAloneGivesTheRadioPosterior) {
   EXPECT_EQ(e.status, "ok");
   EXPECT_TRUE(e.radio_used);
   EXPECT_FALSE(e.vision_used);
-  // 4000 particles: the mean's standard error is well under 1 m.
+  // 4000 particles: the densest particle, 0.70 m RMS from the peak over
+  // seeds 1-30 (1.5 m at worst).
   EXPECT_NEAR((e.position_in_enu - Eigen::Vector2d(100.0, 50.0)).norm(), 0.0, 4.0);
   // Posterior sigma 30 m per axis: covariance 900, the 95% circle 73.4 m.
   EXPECT_NEAR(e.covariance(0, 0), 900.0, 150.0);
   EXPECT_NEAR(e.radius_m, 2.4477 * kRadioSigma, 8.0);
   EXPECT_GE(e.iterations, 1);
+}
+
+TEST(FusionTest, RadioAloneAnswersWhereThePosteriorPeaks) {
+  // A radio likelihood of two parts, as the masts' powers can fit two
+  // places: 30% of it within 20 m sigma of (0, 0), 70% spread over 150 m
+  // sigma about (300, 0). Its peak is the narrow part's (density 1.2e-4
+  // per m^2 against 5.0e-6 at the other's centre), as the ml would answer;
+  // its mean (210, 0) lies between the parts, where neither puts the phone.
+  // A fresh cloud's answer is its densest particle: 0.70 m from the peak
+  // with seed 1, 2.0 m at worst over seeds 1-10 (some 1200 of 4000
+  // particles in the narrow part); the weighted means 197-221 m east.
+  RadioEvidence radio = Radio({0.0, 0.0});
+  radio.area = EnuBox{Eigen::Array2d(-600.0, -600.0), Eigen::Array2d(900.0, 600.0)};
+  radio.log_likelihood = [](const Eigen::Vector2d& x) {
+    const auto part = [&x](const Eigen::Vector2d& at, double sigma, double share) {
+      return share / (2.0 * M_PI * sigma * sigma) *
+             std::exp(-0.5 * (x - at).squaredNorm() / (sigma * sigma));
+    };
+    return std::log(part({0.0, 0.0}, 20.0, 0.3) + part({300.0, 0.0}, 150.0, 0.7));
+  };
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const FusionEstimate e = Single(&radio, nullptr, seed);
+    EXPECT_LT(e.position_in_enu.norm(), 5.0) << "seed " << seed;
+    if (seed == 1) {
+      EXPECT_NEAR(e.weighted_mean.x(), 210.0, 20.0);
+    }
+  }
 }
 
 TEST(FusionTest, ARightVisualFixWins) {
@@ -80,7 +108,7 @@ TEST(FusionTest, ARightVisualFixWins) {
   EXPECT_GT(e.vision_right_probability, 0.95);
   EXPECT_EQ(e.vision_place, 0);
   // Posterior: the fix's 0.3 m sigma, barely moved by the 30 m radio (the
-  // right mode's mean; Monte Carlo error above). The wrong mode keeps 0.2%:
+  // right mode's answer; Monte Carlo error above). The wrong mode keeps 0.2%:
   // odds 0.9 / 0.1 times the radio posterior over the flat prior at the
   // fix, 0.90 / (2 pi 30^2) * 580^2 = 59.5, make 536 to 1.
   EXPECT_NEAR((e.position_in_enu - Eigen::Vector2d(110.0, 40.0)).norm(), 0.0, 0.05);
@@ -102,9 +130,9 @@ TEST(FusionTest, AConcentratedFixLessProbableThanTheRadioIsTheAnswer) {
   // A radio of 100 m sigma (the city's). The fix 370 m from its peak: odds
   // 0.9 / 0.1 times exp(-370^2 / (2 100^2)) * 1700^2 / (2 pi 100^2) = 0.44,
   // so P(right) = 0.31 (seeds 1-20: 0.308 mean, 0.025 sd; the fix chosen
-  // every time, 0.052 m from it at worst). The right mode holds that within
+  // every time, 0.024 m from it at worst). The right mode holds that within
   // the fix's 0.3 m; the wrong mode's 0.69 spreads as the radio, 11.8% of it
-  // within 50 m of its mean (0.082). So the answer most likely within
+  // within 50 m of its peak (0.082). So the answer most likely within
   // decision_radius_m (50 m) is the fix; the most probable mode is the
   // radio's.
   const RadioEvidence radio = Radio({100.0, 50.0}, 100.0);
@@ -128,7 +156,7 @@ TEST(FusionTest, AConcentratedFixLessProbableThanTheRadioIsTheAnswer) {
 
   // 440 m: odds 0.026, P(right) = 0.025, below the wrong mode's 0.115
   // within 50 m: the radio's answer (seeds 1-20: P 0.026 mean, 0.0024 sd;
-  // the radio's mode every time, 15.1 m from the peak at worst).
+  // the radio's mode every time, 5.6 m from the peak at worst).
   const VisionEvidence unlikely = Vision({540.0, 50.0});
   const FusionEstimate u = Single(&radio, &unlikely);
   EXPECT_NEAR(u.vision_right_probability, 0.025, 0.02);
@@ -139,12 +167,12 @@ TEST(FusionTest, AConcentratedFixLessProbableThanTheRadioIsTheAnswer) {
 TEST(FusionTest, AModeWithTooSmallAShareIsNoAnswer) {
   // A radio of 500 m sigma, the fix 2216 m from its peak: odds 0.9 / 0.1
   // times exp(-2216^2 / (2 500^2)) * 8100^2 / (2 pi 500^2) = 0.020, P(right)
-  // = 0.020: some 80 of 4000 particles. Within 50 m of the radio's mean lies
+  // = 0.020: some 80 of 4000 particles. Within 50 m of the radio's peak lies
   // 0.5% of its 0.98 (about 20 particles), so by decision_radius_m alone
   // the fix would be the answer; below decision_min_share (5%) it is not.
-  // Seeds 1-20: P 0.0201 mean, 0.0025 sd; the radio's mode every time, 66 m
+  // Seeds 1-20: P 0.0201 mean, 0.0025 sd; the radio's mode every time, 18 m
   // from its peak at worst (a 500 m posterior); without the floor the fix
-  // every time, 0.17 m from it at worst (some 80 particles).
+  // every time, 0.096 m from it at worst (some 80 particles).
   const RadioEvidence radio = Radio({100.0, 50.0}, 500.0);
   const VisionEvidence vision = Vision({2316.0, 50.0});
   const FusionEstimate e = Single(&radio, &vision);
@@ -164,7 +192,7 @@ TEST(FusionTest, AModeWithTooSmallAShareIsNoAnswer) {
 
 TEST(FusionTest, VisionAloneAndNoEvidence) {
   // Without radio, the odds stay at the prior (0.9 right); the estimate is
-  // the right mode's mean (Monte Carlo error above), the radius holds the
+  // the right mode's densest particle (Monte Carlo error above), the radius holds the
   // wrong mode's 10% spread over the domain too, so it is tens of metres.
   // The wrong mode's share is carried by the proposal's flat sixth
   // (weighted), so its error is about three times the binomial one: 0.06
