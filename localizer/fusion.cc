@@ -5,7 +5,6 @@
 #include <limits>
 #include <map>
 #include <numeric>
-#include <tuple>
 #include <utility>
 
 #include <Eigen/Cholesky>
@@ -276,6 +275,14 @@ Eigen::Vector2d CentralMean(const std::vector<Eigen::Vector2d>& points, int shif
   return center;
 }
 
+// How many of `points` lie within `radius` of `center`.
+size_t CountWithin(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& center,
+                   double radius) {
+  size_t count = 0;
+  for (const Eigen::Vector2d& x : points) count += (x - center).norm() <= radius ? 1 : 0;
+  return count;
+}
+
 // The densest point of `points`, and how many of them lie within `radius`
 // (m) of it: the mode of their kernel density (a Gaussian kernel of
 // Silverman's bandwidth for two dimensions, sigma n^(-1/6), at least half
@@ -324,9 +331,7 @@ std::pair<Eigen::Vector2d, size_t> DensestCentre(const std::vector<Eigen::Vector
     center = next;
     if (settled) break;
   }
-  size_t count = 0;
-  for (const Eigen::Vector2d& x : points) count += (x - center).norm() <= radius ? 1 : 0;
-  return {center, count};
+  return {center, CountWithin(points, center, radius)};
 }
 
 struct ModeChoice {
@@ -344,8 +349,8 @@ struct ModeMembers {
 // The answer given a mode: where its posterior density is highest. A fresh
 // cloud's density is known at each particle (the evidence times the flat
 // prior): its densest particle, the posterior's mode, as the radio's ml is
-// the likelihood's (a radio posterior is a ridge or a banana more often
-// than an ellipse, and its mass lies off its peak). A moved cloud's density
+// the likelihood's (a radio posterior can be a ridge or a banana whose
+// mass lies off its peak). A moved cloud's density
 // is not (the prediction is a mixture): DensestCentre's kernel estimate.
 // With a decision radius of 0, the central mean. Returns the answer and the
 // count of the mode's particles within the decision radius of it.
@@ -358,9 +363,7 @@ std::pair<Eigen::Vector2d, size_t> ModeAnswer(const ModeMembers& members,
       std::max_element(members.log_densities.begin(), members.log_densities.end()) -
       members.log_densities.begin());
   const Eigen::Vector2d center = members.positions[densest];
-  size_t count = 0;
-  for (const Eigen::Vector2d& x : members.positions) count += (x - center).norm() <= radius ? 1 : 0;
-  return {center, count};
+  return {center, CountWithin(members.positions, center, radius)};
 }
 
 // The mode with the most of its own particles within decision_radius_m of
