@@ -9,6 +9,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "localizer/cloud_estimates.h"
 #include "localizer/radio_solve.h"
 #include "shared/util/error.h"
 
@@ -252,88 +253,6 @@ class EvidenceModel {
 
 namespace {
 
-// The mean of `points` moved towards their densest part: `shifts` times, the
-// mean of the half of the points nearest the current centre (a flat-kernel
-// mean shift whose bandwidth is the median distance; Fukunaga and Hostetler
-// 1975). A radio posterior is skewed, its tail reaching away from the masts,
-// and its mean lies off its bulk; a symmetric one keeps its mean.
-Eigen::Vector2d CentralMean(const std::vector<Eigen::Vector2d>& points, int shifts) {
-  if (points.empty()) return Eigen::Vector2d::Zero();
-  Eigen::Vector2d center = Eigen::Vector2d::Zero();
-  for (const Eigen::Vector2d& p : points) center += p;
-  center /= static_cast<double>(points.size());
-  std::vector<std::pair<double, size_t>> by_distance(points.size());
-  for (int shift = 0; shift < shifts; ++shift) {
-    for (size_t i = 0; i < points.size(); ++i) by_distance[i] = {(points[i] - center).norm(), i};
-    const size_t half = (points.size() + 1) / 2;
-    std::nth_element(by_distance.begin(), by_distance.begin() + static_cast<long>(half) - 1,
-                     by_distance.end());
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    for (size_t k = 0; k < half; ++k) sum += points[by_distance[k].second];
-    center = sum / static_cast<double>(half);
-  }
-  return center;
-}
-
-// How many of `points` lie within `radius` of `center`.
-size_t CountWithin(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& center,
-                   double radius) {
-  size_t count = 0;
-  for (const Eigen::Vector2d& x : points) count += (x - center).norm() <= radius ? 1 : 0;
-  return count;
-}
-
-// The densest point of `points`, and how many of them lie within `radius`
-// (m) of it: the mode of their kernel density (a Gaussian kernel of
-// Silverman's bandwidth for two dimensions, sigma n^(-1/6), at least half
-// of `radius`), found by mean shift (Comaniciu and Meer 2002) from the
-// densest of up to kDensestStarts of the points, spread over their order (a
-// resampled cloud is in no spatial order). A radio posterior can have
-// several parts (the masts' powers fit two places), and its mean, or its
-// central mean, can fall between them, where the phone is not. A cloud far
-// narrower than `radius` (a visual fix) gives its plain mean.
-std::pair<Eigen::Vector2d, size_t> DensestCentre(const std::vector<Eigen::Vector2d>& points,
-                                                 double radius) {
-  constexpr size_t kDensestStarts = 64;
-  constexpr int kMaxShifts = 50;
-  if (points.empty()) return {Eigen::Vector2d::Zero(), 0};
-  const double n = static_cast<double>(points.size());
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (const Eigen::Vector2d& x : points) mean += x / n;
-  double spread = 0.0;  // the trace of the covariance
-  for (const Eigen::Vector2d& x : points) spread += (x - mean).squaredNorm() / n;
-  const double h = std::max(0.5 * radius, std::sqrt(spread / 2.0) * std::pow(n, -1.0 / 6.0));
-  const double inverse_two_h2 = 1.0 / (2.0 * h * h);
-  const auto weight = [inverse_two_h2](const Eigen::Vector2d& x, const Eigen::Vector2d& center) {
-    return std::exp(-(x - center).squaredNorm() * inverse_two_h2);
-  };
-  const size_t step = std::max<size_t>(1, points.size() / kDensestStarts);
-  Eigen::Vector2d center = points[0];
-  double best_density = -1.0;
-  for (size_t i = 0; i < points.size(); i += step) {
-    double density = 0.0;
-    for (const Eigen::Vector2d& x : points) density += weight(x, points[i]);
-    if (density > best_density) {
-      best_density = density;
-      center = points[i];
-    }
-  }
-  for (int shift = 0; shift < kMaxShifts; ++shift) {
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    double total = 0.0;
-    for (const Eigen::Vector2d& x : points) {
-      const double w = weight(x, center);
-      sum += w * x;
-      total += w;
-    }
-    const Eigen::Vector2d next = sum / total;
-    const bool settled = (next - center).norm() <= 1e-4 * h;
-    center = next;
-    if (settled) break;
-  }
-  return {center, CountWithin(points, center, radius)};
-}
-
 struct ModeChoice {
   int mode = -1;
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
@@ -346,14 +265,16 @@ struct ModeMembers {
   std::vector<double> log_densities;
 };
 
-// The answer given a mode: where its posterior density is highest. A fresh
-// cloud's density is known at each particle (the evidence times the flat
-// prior): its densest particle, the posterior's mode, as the radio's ml is
-// the likelihood's (a radio posterior can be a ridge or a banana whose
-// mass lies off its peak). A moved cloud's density
-// is not (the prediction is a mixture): DensestCentre's kernel estimate.
-// With a decision radius of 0, the central mean. Returns the answer and the
-// count of the mode's particles within the decision radius of it.
+// The answer given a mode, one of two densest points. A fresh cloud's
+// density is known at each particle (the evidence times the flat prior): its
+// particle of highest density, the posterior's peak, as the radio's ml is
+// the likelihood's (the city's radio-only reports: ml beat the central mean
+// by 34 m at the 95th percentile; FusionOptions::estimate_shifts). A moved
+// or smoothed cloud's density is not (its prior is a mixture): the mode of
+// its kernel density (DensestCentre), which is smoothed, so on a ridge it
+// can lie off the peak. With a decision radius of 0, the central mean.
+// Returns the answer and the count of the mode's particles within the
+// decision radius of it.
 std::pair<Eigen::Vector2d, size_t> ModeAnswer(const ModeMembers& members,
                                               const FusionOptions& options) {
   const double radius = options.decision_radius_m;

@@ -84,34 +84,40 @@ struct FusionOptions {
   double coverage = 0.95;  // share of estimates the radius should hold
   // The estimate given the mode, when decision_radius_m is 0: the mean of
   // its particles, shifted this many times to the mean of the half nearest
-  // it (0: the plain mean, eq. 9 given the mode). Otherwise its densest
-  // point: a fresh cloud's particle of highest posterior density, a moved
-  // cloud's kernel density mode. The city cut (260 reports, radio alone;
-  // 85374ee's map): the densest particle gave a median of 52.2 m, p95 216
-  // m and RMS 90.5 m (ml 51.8, 215, 88.0), the central mean 55.7, 250 and
-  // 113; its 60 shots as sent a p95 of 85.1 m against 94.6. Jiading
-  // tracking (crossval --track --smooth --test-every 8): the kernel mode
-  // gave medians of 108.2 m filtered and 78.4 m smoothed, the central mean
-  // 114.5 and 80.4.
+  // it (0: the plain mean, eq. 9 given the mode). Otherwise one of two
+  // densest points. A fresh cloud (a single shot, a track's first report
+  // or the first after a gap), whose density is known at each particle:
+  // the particle of highest posterior density, the posterior's peak. A
+  // moved or smoothed cloud, whose density is not: the mode of its kernel
+  // density (cloud_estimates.h), smoothed over at least half the decision
+  // radius. The city cut (evaluate-all's scenario and 85374ee's map; seed
+  // 1), against the central mean: 260 reports, radio alone, the peak gave
+  // a median of 52.2 m, p95 216 m, RMS 90.5 m (ml 51.8, 215, 88.0; the
+  // central mean 55.7, 250, 113); the 60 shots as sent, p95 85.1 m (94.6);
+  // with 30% wrong, 193.1 m (196.0). Jiading tracking (crossval --track
+  // --smooth --test-every 8): the kernel mode gave medians of 108.2 m
+  // filtered and 78.4 m smoothed (114.5 and 80.4), p95 521 and 461 m (508
+  // and 464).
   int estimate_shifts = 10;
   // Which mode: the one with the most of its own posterior mass within this
-  // distance (m) of its own estimate (its densest point), the answer most likely right to within
-  // it (among the modes holding decision_min_share of the cloud). 50
-  // m is the FCC's E911 horizontal benchmark (a dispatchable location). A
-  // right fix holds its probability within the pose's metres; the wrong-fix
-  // mode spreads its larger share over the radio's hundreds, so a fix less
-  // probable than the radio's account can still be the better answer; one
-  // the radio all but rules out is not. 0: the most probable mode, whatever
-  // its spread. The sample and city scenes (shots as sent, and 30% wrong):
-  // 0 left a right fix of P(right) 0.43 at the radio's 238 m error; 5 m
-  // took fixes of P(right) 0.002 in the city; 20 and 50 m kept every right
-  // fix and cut the city's 95th percentile as sent from 140 to 95 m; 150 m
-  // lost the 0.43 fix again.
+  // distance (m) of its own estimate (its densest point), the answer most
+  // likely right to within it (among the modes holding decision_min_share
+  // of the cloud). 50 m is the FCC's E911 horizontal benchmark (a
+  // dispatchable location). A right fix holds its probability within the
+  // pose's metres; the wrong-fix mode spreads its larger share over the
+  // radio's hundreds, so a fix less probable than the radio's account can
+  // still be the better answer; one the radio all but rules out is not. 0:
+  // the most probable mode, whatever its spread. The sample and city scenes
+  // (shots as sent, and 30% wrong; measured with the central mean as each
+  // mode's answer): 0 left a right fix of P(right) 0.43 at the radio's 238 m
+  // error; 5 m took fixes of P(right) 0.002 in the city; 20 and 50 m kept
+  // every right fix and cut the city's 95th percentile as sent from 140 to
+  // 95 m; 150 m lost the 0.43 fix again.
   double decision_radius_m = 50.0;
   // A mode with less of the cloud than this share is not an answer by
   // decision_radius_m (unless no mode has as much): under a radio thousands
-  // of metres wide a fix of P(right) 0.01 would win, and its share and mean
-  // are then a few particles' noise (5%: 50 of 1000).
+  // of metres wide a fix of P(right) 0.01 would win, and its share and
+  // answer are then a few particles' noise (5%: 50 of 1000).
   double decision_min_share = 0.05;
   // Tracking.
   double acceleration_sigma_mps2 = 1.5;
@@ -173,10 +179,10 @@ struct FusionEstimate {
   // report: the motion model's prediction) or "failed" (no evidence at all).
   std::string status = "failed";
   std::string reason;
-  // The mean of the particles in the chosen visual mode (all of them without
-  // a shot), shifted towards their densest half (estimate_shifts); the mode
-  // is the one with the most of its mass within decision_radius_m of that
-  // mean (FusionOptions); covariance and radius about it hold the whole cloud.
+  // The densest point of the particles in the chosen visual mode (all of
+  // them without a shot; estimate_shifts in FusionOptions says which point);
+  // the mode is the one with the most of its mass within decision_radius_m
+  // of its point; covariance and radius about it hold the whole cloud.
   Eigen::Vector2d position_in_enu = Eigen::Vector2d::Zero();
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
   double radius_m = 0.0;  // smallest circle about the estimate holding `coverage` of the cloud

@@ -83,8 +83,8 @@ void AddLocateCommand(CLI::App& app, LocateCommand& c) {
       ->add_option("--decision-radius", f.decision_radius_m,
                    "The estimate is the mode (the shot's fix, another place, or the fix "
                    "wrong) with the most of its probability within this many metres of its "
-                   "mean, among the modes holding 5% of the cloud or more; 0: the most "
-                   "probable mode")
+                   "densest point, among the modes holding 5% of the cloud or more, at that "
+                   "point; 0: the most probable mode, at its central mean")
       ->capture_default_str();
   locate->add_option("--max-speed", f.max_speed_mps, "Fastest the phone moves when tracking (m/s)")
       ->capture_default_str();

@@ -178,7 +178,10 @@ std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional
                                                  const GeoRegisterOptions& options,
                                                  Reconstruction* r) {
   std::vector<RejoinedRun> rejoined;
-  std::set<std::vector<int>> tried;  // a run tried once gives the same answer again
+  // A run tried once, joined or not, is not tried again: its key frames
+  // have not moved since, or moved as one, so its geotags would place it
+  // where it is (and a second cut would split its points again).
+  std::set<std::vector<int>> tried;
   for (int pass = 1; pass <= kRejoinPasses; ++pass) {
     bool joined = false;
     for (const std::vector<int>& run : OutlierRuns(*r, options.max_error_m)) {
@@ -191,6 +194,10 @@ std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional
       }
     }
     if (!joined) break;
+    if (pass == kRejoinPasses) {
+      LogWarning() << "the rejoin of runs of geotag outliers stops after " << kRejoinPasses
+                   << " passes, the last of which still joined runs";
+    }
   }
   return rejoined;
 }

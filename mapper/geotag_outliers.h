@@ -43,6 +43,13 @@ std::optional<double> DistanceToGeotag(const ReconstructionImage& image);
 // unregistered or without a prior.
 std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image);
 
+// The most passes of RejoinGeotagOutlierRuns. The whole city (818 key
+// frames, 6.9 km of drive; tools/results, its map built by fe9d200): 24
+// runs joined in 4 passes (7, 11, 5, 1), and 767 key frames stayed, 171
+// within 2 m of the truth and 4.7 m rms from it over all; with one pass
+// (85374ee) 7 runs, 437 key frames, 127 within 2 m, 11.3 m rms.
+inline constexpr int kRejoinPasses = 5;
+
 // A map that folds at a weak link, or drifts along a street, carries whole
 // runs of key frames away from their geotags. Each run of consecutive
 // outliers (registered key frames farther than the options' max_error_m,
@@ -59,11 +66,8 @@ std::optional<double> GeotagOutlierDistance(const ReconstructionImage& image);
 // only part of a run that drifts, or of two pieces that left the map at two
 // weak links: so the runs are found and joined again in passes, until a pass
 // joins none or kRejoinPasses have run; a run tried once is not tried again.
-// Returns the runs joined again, pass by pass, each pass's in image order.
-// The whole city (818 key frames, 6.9 km of drive; builds of 85374ee's):
-// one pass joined 7 runs, and 437 key frames stayed; passes until one
-// joined none joined 7, 11, 5 and 1 runs, and 767 stayed.
-inline constexpr int kRejoinPasses = 5;
+// Returns the runs joined again, pass by pass, each pass's in image order; a
+// later pass's run lies within an earlier one, so runs can overlap.
 std::vector<RejoinedRun> RejoinGeotagOutlierRuns(const std::vector<std::optional<Geotag>>& geotags,
                                                  const GeoRegisterOptions& options,
                                                  Reconstruction* r);

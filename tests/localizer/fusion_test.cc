@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/LU>
 
+#include "localizer/cloud_estimates.h"
 #include "localizer/locate.h"
 #include "localizer/radio_localize.h"
 #include "shared/util/error.h"
@@ -97,6 +98,35 @@ TEST(FusionTest, RadioAloneAnswersWhereThePosteriorPeaks) {
       EXPECT_NEAR(e.weighted_mean.x(), 210.0, 20.0);
     }
   }
+}
+
+TEST(CloudEstimatesTest, TheDensestCentreLiesInTheLargerPartNotBetween) {
+  // Two parts of 15 m sigma 200 m apart, 600 and 400 points: the mean (80,
+  // 0) lies between them. The kernel (half the 50 m radius, 25 m, above
+  // Silverman's 22 m for this spread) has its mode in the larger part (seed
+  // 1: 1.2 m from its centre), with all but a few of its points within 50 m
+  // (599).
+  Random random(1);
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < 1000; ++i) {
+    const double x = i < 600 ? 0.0 : 200.0;
+    points.emplace_back(random.Normal(x, 15.0), random.Normal(0.0, 15.0));
+  }
+  const auto [center, near] = DensestCentre(points, 50.0);
+  EXPECT_LT(center.norm(), 10.0);
+  EXPECT_GT(near, 580u);
+  EXPECT_LT(near, 601u);
+  EXPECT_EQ(near, CountWithin(points, center, 50.0));
+  // A cloud far narrower than the radius (a visual fix): its plain mean.
+  std::vector<Eigen::Vector2d> fix;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (int i = 0; i < 100; ++i) {
+    fix.emplace_back(random.Normal(10.0, 0.3), random.Normal(20.0, 0.3));
+    mean += fix.back() / 100.0;
+  }
+  EXPECT_LT((DensestCentre(fix, 50.0).first - mean).norm(), 1e-3);
+  EXPECT_EQ(DensestCentre(fix, 50.0).second, 100u);
+  EXPECT_EQ(DensestCentre({}, 50.0).second, 0u);
 }
 
 TEST(FusionTest, ARightVisualFixWins) {
@@ -411,15 +441,15 @@ TEST(FusionTest, SmoothingComesCloseToTheKalmanSmoother) {
   const double coverage = static_cast<double>(covered) / scored;
   std::cout << "[ measured ] filtered RMS " << filtered_rms << " m, smoothed " << smoothed_rms
             << " m, RTS " << rts_rms << " m; coverage " << coverage << "\n";
-  // These seeds: 20.0 m against the RTS's 14.5 and the filter's 28.7 (filter
-  // and backward seeds 1-10 in pairs: 17.0-20.4 m, 1.17-1.40 times the RTS,
-  // 0.59-0.72 times the filter, coverage 0.92-0.95). The two particle
-  // filters' own distance from the Kalman filter and the kernel density's
-  // bandwidth cost the rest (one Gaussian for the backward cloud instead of
-  // the kernels gave 18.3 m here, but a median of 85.2 m against 79.6 m on
-  // Jiading, whose clouds are not Gaussian; both measured before the
-  // kernels' position-velocity covariance had its sign mended, which moved
-  // this track's figure from 20.01 to 20.04 m).
+  // These seeds: 19.0 m against the RTS's 14.5 and the filter's 28.2
+  // (forward seeds 1-10, each with the next as the backward seed: 17.2-21.1
+  // m, 1.18-1.46 times the RTS, 0.61-0.77 times the filter, coverage
+  // 0.89-0.97; each answer its cloud's kernel density mode). The two
+  // particle filters' own distance from the Kalman filter and the kernel
+  // density's bandwidth cost the rest (with the central mean as the answer,
+  // one Gaussian for the backward cloud instead of the kernels gave 18.3 m
+  // here, but a median of 85.2 m against 79.6 m on Jiading, whose clouds
+  // are not Gaussian).
   EXPECT_LT(smoothed_rms, 1.5 * rts_rms);
   EXPECT_LT(smoothed_rms, 0.8 * filtered_rms);
   EXPECT_GE(coverage, 0.9);

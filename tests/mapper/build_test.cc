@@ -459,7 +459,6 @@ TEST(GeotagOutlierTest, ARunCarriedAwayFromItsGeotagsJoinsAgainByThem) {
   EXPECT_EQ(r.points.count(shared), 0u);
 }
 
-}  // namespace
 // Two pieces that left the map at two weak links, one after the other, are
 // one run of outliers; one similarity places only one of them. Upright
 // cameras along a U (ten east, nineteen north, ten west, 5 m apart), each
@@ -507,6 +506,9 @@ TEST(GeotagOutlierTest, APassAfterAnotherPlacesWhatTheFirstSimilarityLeft) {
   ASSERT_EQ(r.points.size(), 1u);
   EXPECT_LT((r.points.begin()->second.position - seen).norm(), 1e-6);
   EXPECT_EQ(r.points.begin()->second.track.size(), 2u);
+  EXPECT_EQ(r.images[33].point_of_keypoint[0], r.points.begin()->first);
+  EXPECT_EQ(r.images[34].point_of_keypoint[0], r.points.begin()->first);
 }
 
+}  // namespace
 }  // namespace bimodal
