@@ -364,6 +364,16 @@ void AddStreet(const std::vector<Eigen::Vector3d>& centres, const std::set<size_
   }
 }
 
+// The geotag-outlier tests' streets: their ENU origin, and an L of key
+// frames 5 m apart (ten east from the origin, then nineteen north).
+constexpr Geodetic kStreetOrigin{43.4723, -80.5449, 330.0};
+std::vector<Eigen::Vector3d> StreetL() {
+  std::vector<Eigen::Vector3d> centres;
+  for (int i = 0; i < 10; ++i) centres.emplace_back(5.0 * i, 0.0, 0.0);
+  for (int i = 0; i < 19; ++i) centres.emplace_back(45.0, 5.0 * (i + 1), 0.0);
+  return centres;
+}
+
 // Turns and moves key frames first to last of `r` by `world_from_world` (a
 // point x goes to world_from_world * x).
 void MoveKeyFrames(int first, int last, const Eigen::Isometry3d& world_from_world,
@@ -390,11 +400,9 @@ void MoveKeyFrames(int first, int last, const Eigen::Isometry3d& world_from_worl
 // run at the end joins again with its untagged key frame, which nothing
 // else would check.
 TEST(GeotagOutlierTest, ARunCarriedAwayFromItsGeotagsJoinsAgainByThem) {
-  const Geodetic origin{43.4723, -80.5449, 330.0};
+  const Geodetic origin = kStreetOrigin;
   const EnuFrame enu(origin);
-  std::vector<Eigen::Vector3d> centres;
-  for (int i = 0; i < 10; ++i) centres.emplace_back(5.0 * i, 0.0, 0.0);
-  for (int i = 0; i < 19; ++i) centres.emplace_back(45.0, 5.0 * (i + 1), 0.0);
+  const std::vector<Eigen::Vector3d> centres = StreetL();
   const size_t untagged = centres.size() - 1;
   Reconstruction r;
   std::vector<std::optional<Geotag>> geotags;
@@ -468,11 +476,9 @@ TEST(GeotagOutlierTest, ARunCarriedAwayFromItsGeotagsJoinsAgainByThem) {
 // other ends 50 m off); the second cuts out 32-38 alone and places it by
 // its 7, with the point two of its key frames see. A third finds no run.
 TEST(GeotagOutlierTest, APassAfterAnotherPlacesWhatTheFirstSimilarityLeft) {
-  const Geodetic origin{43.4723, -80.5449, 330.0};
+  const Geodetic origin = kStreetOrigin;
   const EnuFrame enu(origin);
-  std::vector<Eigen::Vector3d> centres;
-  for (int i = 0; i < 10; ++i) centres.emplace_back(5.0 * i, 0.0, 0.0);
-  for (int i = 0; i < 19; ++i) centres.emplace_back(45.0, 5.0 * (i + 1), 0.0);
+  std::vector<Eigen::Vector3d> centres = StreetL();
   for (int i = 0; i < 10; ++i) centres.emplace_back(40.0 - 5.0 * i, 95.0, 0.0);
   Reconstruction r;
   std::vector<std::optional<Geotag>> geotags;
