@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <utility>
 
 #include <Eigen/Cholesky>
@@ -259,13 +260,50 @@ struct ModeChoice {
 };
 
 // A mode's particles: positions, and (a fresh cloud's) their log posterior
-// density given the mode, up to a constant; empty otherwise.
+// density given the mode, up to a constant; empty otherwise. A visual
+// mode's posterior peak (VisualPeak) when it was found.
 struct ModeMembers {
   std::vector<Eigen::Vector2d> positions;
   std::vector<double> log_densities;
+  std::optional<Eigen::Vector2d> visual_peak;
 };
 
-// The answer given a mode, one of two densest points. A fresh cloud's
+// The peak of a visual candidate's posterior given its mode: the pose's
+// Gaussian times the radio's likelihood (to `power`) and occupancy prior,
+// where the log posterior's gradient is zero, x = mu + Sigma g(x) (g the
+// radio terms' gradient, by central differences of 0.5 m), by fixed-point
+// steps from the pose. A pose is metres wide and the radio hundreds, so
+// the radio bends little across it and the steps settle in a few; the
+// answer carries no Monte Carlo noise, which the mode's particles would (a
+// pose of 0.8 m sigma in the whole city: its densest particle 0.13-0.21 m
+// from the truth over seeds 1-6 where the pose is 0.17 m off). nullopt
+// when they do not settle within 20 steps (the particles answer then).
+std::optional<Eigen::Vector2d> VisualPeak(const VisualCandidate& candidate,
+                                          const RadioEvidence* radio, double power) {
+  if (!radio || !radio->log_likelihood) return candidate.position;
+  const auto log_radio = [radio, power](const Eigen::Vector2d& x) {
+    return power * radio->log_likelihood(x) + (radio->log_prior ? radio->log_prior(x) : 0.0);
+  };
+  constexpr double kStepM = 0.5;
+  constexpr int kMaxSteps = 20;
+  Eigen::Vector2d x = candidate.position;
+  for (int step = 0; step < kMaxSteps; ++step) {
+    Eigen::Vector2d gradient;
+    for (int axis = 0; axis < 2; ++axis) {
+      const Eigen::Vector2d delta = kStepM * Eigen::Vector2d::Unit(axis);
+      gradient[axis] = (log_radio(x + delta) - log_radio(x - delta)) / (2.0 * kStepM);
+    }
+    if (!gradient.allFinite()) return std::nullopt;
+    const Eigen::Vector2d next = candidate.position + candidate.covariance * gradient;
+    const bool settled = (next - x).norm() <= 1e-4;
+    x = next;
+    if (settled) return x;
+  }
+  return std::nullopt;
+}
+
+// The answer given a mode: a visual mode's posterior peak (VisualPeak);
+// otherwise one of two densest points. A fresh cloud's
 // density is known at each particle (the evidence times the flat prior): its
 // particle of highest density, the posterior's peak, as the radio's ml is
 // the likelihood's (the city's radio-only reports: ml beat the central mean
@@ -279,6 +317,9 @@ std::pair<Eigen::Vector2d, size_t> ModeAnswer(const ModeMembers& members,
                                               const FusionOptions& options) {
   const double radius = options.decision_radius_m;
   if (radius <= 0.0) return {CentralMean(members.positions, options.estimate_shifts), 0};
+  if (members.visual_peak) {
+    return {*members.visual_peak, CountWithin(members.positions, *members.visual_peak, radius)};
+  }
   if (members.log_densities.empty()) return DensestCentre(members.positions, radius);
   const size_t densest = static_cast<size_t>(
       std::max_element(members.log_densities.begin(), members.log_densities.end()) -
@@ -326,7 +367,7 @@ ModeChoice ChooseMode(const std::map<int, ModeMembers>& modes, const FusionOptio
 // status. `vision` has candidates or is null; `fresh` is the evidence of a
 // fresh cloud (each particle's density known), else null.
 void Summarise(const std::vector<FusionParticle>& particles, const RadioEvidence* radio,
-               const VisionEvidence* vision, const EvidenceModel* fresh,
+               double radio_power, const VisionEvidence* vision, const EvidenceModel* fresh,
                const FusionOptions& options, FusionEstimate* estimate) {
   const bool have_radio = radio && radio->log_likelihood;
   std::map<int, ModeMembers> modes;
@@ -344,6 +385,12 @@ void Summarise(const std::vector<FusionParticle>& particles, const RadioEvidence
   const double n = static_cast<double>(std::max<size_t>(particles.size(), 1));
   estimate->velocity = velocity / n;
   estimate->relocated_share = relocated / n;
+  for (auto& [m, members] : modes) {
+    if (m >= 1) {
+      members.visual_peak =
+          VisualPeak(vision->candidates[static_cast<size_t>(m - 1)], radio, radio_power);
+    }
+  }
   const ModeChoice choice = ChooseMode(modes, options);
   const int mode = choice.mode;
   estimate->position_in_enu = choice.center;
@@ -558,7 +605,7 @@ FusionEstimate FusionFilter::Update(std::optional<double> time_s, const RadioEvi
   estimate.log_evidence = report.log_evidence;
   estimate.cloud = std::move(report.positions);
   estimate.cloud_weights = std::move(report.weights);
-  Summarise(particles_, radio, vision, fresh ? &model : nullptr, options_, &estimate);
+  Summarise(particles_, radio, radio_power, vision, fresh ? &model : nullptr, options_, &estimate);
   return estimate;
 }
 
@@ -657,7 +704,7 @@ std::optional<FusionEstimate> FusionFilter::Smooth(const FusionEstimate& filtere
   estimate.reason.clear();
   estimate.vision_place = -1;
   estimate.vision_right_probability = 0.0;
-  Summarise(smoothed, radio, vision, nullptr, options_, &estimate);
+  Summarise(smoothed, radio, options_.track_radio_power, vision, nullptr, options_, &estimate);
   if (estimate.status == "predicted") {
     estimate.reason = "no evidence at this report: the track's reports before and after it";
   }

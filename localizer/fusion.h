@@ -84,8 +84,10 @@ struct FusionOptions {
   double coverage = 0.95;  // share of estimates the radius should hold
   // The estimate given the mode, when decision_radius_m is 0: the mean of
   // its particles, shifted this many times to the mean of the half nearest
-  // it (0: the plain mean, eq. 9 given the mode). Otherwise one of two
-  // densest points. A fresh cloud (a single shot, a track's first report
+  // it (0: the plain mean, eq. 9 given the mode). Otherwise, for a right
+  // visual fix, its posterior's peak from the pose (the pose's Gaussian
+  // times the radio; no Monte Carlo noise), and for the wrong-fix mode or
+  // no shot one of two densest points. A fresh cloud (a single shot, a track's first report
   // or the first after a gap), whose density is known at each particle:
   // the particle of highest posterior density, the posterior's peak. A
   // moved or smoothed cloud, whose density is not: the mode of its kernel

@@ -46,10 +46,10 @@ VisionEvidence Vision(const Eigen::Vector2d& position, double sigma = 0.3) {
   return vision;
 }
 
-// 4000 particles: the estimate's Monte Carlo error about a 0.3 m fix (the
-// fresh cloud's densest particle), measured over seeds 1-30, is 0.0086 m
-// RMS (0.014 m at worst) with radio and 0.0075 m (0.015 m) without; with
-// 1000 particles 0.017 m (0.030 m).
+// 4000 particles. A right fix's answer is its posterior's peak, found from
+// the pose (VisualPeak), with no Monte Carlo error: over seeds 1-30, with
+// 4000 or 1000 particles, 1.4 mm from a 0.3 m fix 14 m from a 30 m radio's
+// peak (the radio's pull), and the fix itself without radio.
 FusionEstimate Single(const RadioEvidence* radio, const VisionEvidence* vision, uint64_t seed = 1) {
   FusionOptions options;
   options.particles = 4000;
@@ -138,7 +138,7 @@ TEST(FusionTest, ARightVisualFixWins) {
   EXPECT_GT(e.vision_right_probability, 0.95);
   EXPECT_EQ(e.vision_place, 0);
   // Posterior: the fix's 0.3 m sigma, barely moved by the 30 m radio (the
-  // right mode's answer; Monte Carlo error above). The wrong mode keeps 0.2%:
+  // right mode's peak, 1.4 mm from the fix). The wrong mode keeps 0.2%:
   // odds 0.9 / 0.1 times the radio posterior over the flat prior at the
   // fix, 0.90 / (2 pi 30^2) * 580^2 = 59.5, make 536 to 1.
   EXPECT_NEAR((e.position_in_enu - Eigen::Vector2d(110.0, 40.0)).norm(), 0.0, 0.05);
@@ -160,7 +160,7 @@ TEST(FusionTest, AConcentratedFixLessProbableThanTheRadioIsTheAnswer) {
   // A radio of 100 m sigma (the city's). The fix 370 m from its peak: odds
   // 0.9 / 0.1 times exp(-370^2 / (2 100^2)) * 1700^2 / (2 pi 100^2) = 0.44,
   // so P(right) = 0.31 (seeds 1-20: 0.308 mean, 0.025 sd; the fix chosen
-  // every time, 0.024 m from it at worst). The right mode holds that within
+  // every time, 3.3 mm from it, the radio's pull). The right mode holds that within
   // the fix's 0.3 m; the wrong mode's 0.69 spreads as the radio, 11.8% of it
   // within 50 m of its peak (0.082). So the answer most likely within
   // decision_radius_m (50 m) is the fix; the most probable mode is the
@@ -202,7 +202,8 @@ TEST(FusionTest, AModeWithTooSmallAShareIsNoAnswer) {
   // the fix would be the answer; below decision_min_share (5%) it is not.
   // Seeds 1-20: P 0.0201 mean, 0.0025 sd; the radio's mode every time, 18 m
   // from its peak at worst (a 500 m posterior); without the floor the fix
-  // every time, 0.096 m from it at worst (some 80 particles).
+  // every time, 0.8 mm from it (some 80 particles, but the answer is the
+  // fix's peak).
   const RadioEvidence radio = Radio({100.0, 50.0}, 500.0);
   const VisionEvidence vision = Vision({2316.0, 50.0});
   const FusionEstimate e = Single(&radio, &vision);
@@ -222,11 +223,10 @@ TEST(FusionTest, AModeWithTooSmallAShareIsNoAnswer) {
 
 TEST(FusionTest, VisionAloneAndNoEvidence) {
   // Without radio, the odds stay at the prior (0.9 right); the estimate is
-  // the right mode's densest particle (Monte Carlo error above), the radius holds the
-  // wrong mode's 10% spread over the domain too, so it is tens of metres.
-  // The wrong mode's share is carried by the proposal's flat sixth
-  // (weighted), so its error is about three times the binomial one: 0.06
-  // allows two of those.
+  // the fix itself (above), the radius holds the wrong mode's 10% spread
+  // over the domain too, so it is tens of metres. The wrong mode's share is
+  // carried by the proposal's flat sixth (weighted), so its error is about
+  // three times the binomial one: 0.06 allows two of those.
   const VisionEvidence vision = Vision({10.0, 20.0});
   const FusionEstimate e = Single(nullptr, &vision);
   EXPECT_EQ(e.status, "ok");
@@ -246,7 +246,11 @@ TEST(FusionTest, SameSeedSameEstimate) {
   EXPECT_EQ(a.position_in_enu, b.position_in_enu);
   EXPECT_EQ(a.radius_m, b.radius_m);
   EXPECT_EQ(a.cloud, b.cloud);
-  EXPECT_NE(Single(&radio, &vision, 6).position_in_enu, a.position_in_enu);
+  // Another seed, another cloud (the answer, the fix's peak, is the same).
+  const FusionEstimate c = Single(&radio, &vision, 6);
+  EXPECT_NE(c.cloud, a.cloud);
+  EXPECT_NE(c.radius_m, a.radius_m);
+  EXPECT_LT((c.position_in_enu - a.position_in_enu).norm(), 1e-9);
 }
 
 // The Kalman filter of the same constant-velocity model (piecewise-constant
