@@ -87,16 +87,18 @@ struct FusionOptions {
   // it (0: the plain mean, eq. 9 given the mode). Otherwise, for a right
   // visual fix, its posterior's peak from the pose (the pose's Gaussian
   // times the radio; no Monte Carlo noise), and for the wrong-fix mode or
-  // no shot one of two densest points. A fresh cloud (a single shot, a track's first report
-  // or the first after a gap), whose density is known at each particle:
-  // the particle of highest posterior density, the posterior's peak. A
+  // no shot one of two densest points. A fresh cloud (a single shot, a
+  // track's first report or the first after a gap), whose density is known
+  // at each particle: the particle of highest posterior density, the
+  // posterior's peak. A
   // moved or smoothed cloud, whose density is not: the mode of its kernel
   // density (cloud_estimates.h), smoothed over at least half the decision
   // radius. The city cut (evaluate-all's scenario and 85374ee's map; seed
   // 1), against the central mean: 260 reports, radio alone, the peak gave
   // a median of 52.2 m, p95 216 m, RMS 90.5 m (ml 51.8, 215, 88.0; the
   // central mean 55.7, 250, 113); the 60 shots as sent, p95 85.1 m (94.6);
-  // with 30% wrong, 193.1 m (196.0). Jiading tracking (crossval --track
+  // with 30% wrong, 193.1 m (196.0) (both before the fix's peak: 84.9 and
+  // 193.1 m with it). Jiading tracking (crossval --track
   // --smooth --test-every 8): the kernel mode gave medians of 108.2 m
   // filtered and 78.4 m smoothed (114.5 and 80.4), p95 521 and 461 m (508
   // and 464).
