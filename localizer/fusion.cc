@@ -303,10 +303,10 @@ std::optional<Eigen::Vector2d> VisualPeak(const VisualCandidate& candidate,
 }
 
 // The answer given a mode: a visual mode's posterior peak (VisualPeak);
-// otherwise one of two densest points. A fresh cloud's
-// density is known at each particle (the evidence times the flat prior): its
-// particle of highest density, the posterior's peak, as the radio's ml is
-// the likelihood's (the city's radio-only reports: ml beat the central mean
+// otherwise one of two densest points. A fresh cloud's density is known at
+// each particle (the evidence times the flat prior): its particle of
+// highest density, the posterior's peak, as the radio's ml is the
+// likelihood's (the city's radio-only reports: ml beat the central mean
 // by 34 m at the 95th percentile; FusionOptions::estimate_shifts). A moved
 // or smoothed cloud's density is not (its prior is a mixture): the mode of
 // its kernel density (DensestCentre), which is smoothed, so on a ridge it
