@@ -258,14 +258,17 @@ TEST_F(BuildTest, CommandWritesMapAndReportAndKeepsAMapOnFailure) {
   EXPECT_EQ(std::filesystem::last_write_time(map_path), before);
 }
 
-// A registered key frame at `centre` (identity rotation) with a geotag
-// prior of 3 m horizontal and 4.5 m vertical sigma, or none.
-ReconstructionImage TaggedImage(const std::string& name, const Eigen::Vector3d& centre,
-                                const std::optional<Eigen::Vector3d>& geotag) {
+// A registered key frame at `centre` (turned by `cam_from_world`, identity
+// unless given) with a geotag prior of 3 m horizontal and 4.5 m vertical
+// sigma, or none.
+ReconstructionImage TaggedImage(
+    const std::string& name, const Eigen::Vector3d& centre,
+    const std::optional<Eigen::Vector3d>& geotag,
+    const Eigen::Matrix3d& cam_from_world = Eigen::Matrix3d::Identity()) {
   ReconstructionImage image;
   image.name = name;
   image.registered = true;
-  image.cam_from_world = Rigid3d(Eigen::Quaterniond::Identity(), -centre);
+  image.cam_from_world = Rigid3d(Eigen::Quaterniond(cam_from_world), -cam_from_world * centre);
   image.prior_center = geotag;
   image.prior_sigma_horizontal_m = geotag ? 3.0 : 0.0;
   image.prior_sigma_vertical_m = geotag ? 4.5 : 0.0;
@@ -344,23 +347,18 @@ void AddStreet(const std::vector<Eigen::Vector3d>& centres, const std::set<size_
     cam_from_world.row(0) = along.transpose();
     cam_from_world.row(1) = -Eigen::Vector3d::UnitZ().transpose();
     cam_from_world.row(2) = along.cross(-Eigen::Vector3d::UnitZ()).transpose();
-    ReconstructionImage image;
-    image.name = "key" + std::to_string(i);
+    const bool tagged = untagged.count(i) == 0;
+    ReconstructionImage image = TaggedImage(
+        "key" + std::to_string(i), centres[i],
+        tagged ? std::optional<Eigen::Vector3d>(centres[i]) : std::nullopt, cam_from_world);
     image.frame = static_cast<int>(i);
-    image.registered = true;
-    image.cam_from_world =
-        Rigid3d(Eigen::Quaterniond(cam_from_world), -cam_from_world * centres[i]);
     image.point_of_keypoint.assign(2, kNoPoint);
-    if (untagged.count(i) != 0) {
-      r->images.push_back(image);
-      geotags->emplace_back();
-      continue;
-    }
-    image.prior_center = centres[i];
-    image.prior_sigma_horizontal_m = 3.0;
-    image.prior_sigma_vertical_m = 4.5;
     r->images.push_back(image);
-    geotags->emplace_back(Geotag{enu.ToGeodetic(centres[i]), 3.0, false});
+    if (tagged) {
+      geotags->emplace_back(Geotag{enu.ToGeodetic(centres[i]), 3.0, false});
+    } else {
+      geotags->emplace_back();
+    }
   }
 }
 
